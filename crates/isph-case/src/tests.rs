@@ -139,7 +139,20 @@ fn memory_estimate_grows_with_particles() {
 
 #[test]
 fn surface_criterion_is_chosen_by_name() {
-    let c = load_str(HYDRO, &["free_surface.criterion=density".into()]).unwrap();
+    let c = load_str(HYDRO, &["free_surface.criterion=neighbour_count".into()]).unwrap();
+    let s = c.build::<2>().unwrap();
+    assert_eq!(
+        s.params.surface_criterion,
+        isph_core::SurfaceCriterion::NeighbourCount
+    );
+    let c = load_str(
+        HYDRO,
+        &[
+            "free_surface.criterion=density".into(),
+            "free_surface.density_ratio=0.9".into(),
+        ],
+    )
+    .unwrap();
     let s = c.build::<2>().unwrap();
     assert_eq!(
         s.params.surface_criterion,

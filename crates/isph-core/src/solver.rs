@@ -717,24 +717,42 @@ impl<const D: usize> Solver<D> {
                 *un = p.vel[i];
                 return;
             }
-            // Asai 2012, Eq. (2.15) difference form with the kernel-gradient correction
-            // of Bonet & Lok (1999) / Khayyer et al. (2008, CISPH; the paper's ref. [14]):
-            // ∇p_i = L_i Σ_j V_j (p_j − p_i) ∇_iW_ij, L_i = [Σ_j V_j (x_j − x_i) ⊗ ∇_iW_ij]⁻¹.
-            // It is exact for linear pressure, also on the truncated support of surface
-            // particles (ARCHITECTURE.md, "pressure gradient").
+            let row = nl.start[i]..nl.start[i + 1];
+            let near_surface = p.free_surface[i]
+                || nl.j[row.clone()]
+                    .iter()
+                    .any(|&j| p.free_surface[j as usize]);
             let mut grad = SVector::<f64, D>::zeros();
-            let mut m = nalgebra::SMatrix::<f64, D, D>::zeros();
-            for k in nl.start[i]..nl.start[i + 1] {
-                let j = nl.j[k] as usize;
-                let x = p.pos[i] - p.pos[j];
-                let g = nl.grad[k];
-                grad += (v * (pr[j] - pr[i]) * g) * x;
-                m -= (v * g) * (x * x.transpose());
+            if near_surface {
+                // Next to the free surface the kernel support is cut by the air, which
+                // is at the ambient pressure p = 0 (Nair & Tomar 2014): summing the
+                // missing air neighbours as p = 0 turns the difference form into
+                // Asai 2012, Eq. (2.14), ⟨∇p⟩_i = Σ_j V_j p_j ∇_iW_ij. The difference
+                // form would keep the self term −p_i Σ_j V_j ∇_iW_ij, which pushes a
+                // particle with excess pressure into the bulk and feeds an odd–even
+                // pressure mode under the surface (ARCHITECTURE.md, "pressure gradient").
+                for k in row {
+                    let j = nl.j[k] as usize;
+                    grad += (v * pr[j] * nl.grad[k]) * (p.pos[i] - p.pos[j]);
+                }
+            } else {
+                // Asai 2012, Eq. (2.15) difference form with the kernel-gradient
+                // correction of Bonet & Lok (1999) / Khayyer et al. (2008, CISPH; the
+                // paper's ref. [14]): ∇p_i = L_i Σ_j V_j (p_j − p_i) ∇_iW_ij,
+                // L_i = [Σ_j V_j (x_j − x_i) ⊗ ∇_iW_ij]⁻¹, exact for linear pressure.
+                let mut m = nalgebra::SMatrix::<f64, D, D>::zeros();
+                for k in row {
+                    let j = nl.j[k] as usize;
+                    let x = p.pos[i] - p.pos[j];
+                    let g = nl.grad[k];
+                    grad += (v * (pr[j] - pr[i]) * g) * x;
+                    m -= (v * g) * (x * x.transpose());
+                }
+                grad = match m.try_inverse() {
+                    Some(l) if l.norm() < 10.0 * (D as f64).sqrt() => l * grad,
+                    _ => grad,
+                };
             }
-            let grad = match m.try_inverse() {
-                Some(l) if l.norm() < 10.0 * (D as f64).sqrt() => l * grad,
-                _ => grad,
-            };
             *un = u_star[i] - (dt / rho0) * grad;
         });
         let domain = self.params.domain;
