@@ -17,6 +17,10 @@ pub struct BodyInfo {
     pub index: u16,
     /// Number of dummy particles.
     pub n_particles: usize,
+    /// Whether its motion may be prescribed.
+    pub movable: bool,
+    /// Reference point of its moment (m), padded to 3 components.
+    pub reference: [f64; 3],
 }
 
 /// Everything a solver needs, built from a case.
@@ -137,18 +141,70 @@ impl LoadedCase {
         if !c.tank.lid {
             hi[up] = n_in[up];
         }
-        let mut bodies = vec![BodyInfo {
-            name: c.tank.name.clone(),
-            index: 0,
-            n_particles: 0,
-        }];
+        let pad = |v: &[f64]| {
+            let mut r = [0.0; 3];
+            r[..v.len().min(3)].copy_from_slice(&v[..v.len().min(3)]);
+            r
+        };
+        let tank_ref = c.tank.reference.as_deref().map(pad).unwrap_or([0.0; 3]);
+        // Tank bodies: one, or one per wall (floor, sides by axis, lid).
+        let mut names: Vec<String> = Vec::new();
+        if c.tank.split_walls {
+            names.push(format!("{}.bottom", c.tank.name));
+            let sides: &[(&str, &str)] = if D == 2 {
+                &[("left", "right")]
+            } else {
+                &[("left", "right"), ("front", "back")]
+            };
+            for (a, b) in sides {
+                names.push(format!("{}.{a}", c.tank.name));
+                names.push(format!("{}.{b}", c.tank.name));
+            }
+            if c.tank.lid {
+                names.push(format!("{}.lid", c.tank.name));
+            }
+        } else {
+            names.push(c.tank.name.clone());
+        }
+        let split = c.tank.split_walls;
+        let n_side = 2 * (D - 1);
+        let wall_body = |idx: &[i64; D]| -> u16 {
+            if !split || idx[up] < 0 {
+                return 0;
+            }
+            if idx[up] >= n_in[up] {
+                return (1 + n_side) as u16;
+            }
+            for k in 0..up {
+                if idx[k] < 0 {
+                    return (1 + 2 * k) as u16;
+                }
+                if idx[k] >= n_in[k] {
+                    return (2 + 2 * k) as u16;
+                }
+            }
+            0
+        };
+        let mut bodies: Vec<BodyInfo> = names
+            .iter()
+            .enumerate()
+            .map(|(b, name)| BodyInfo {
+                name: name.clone(),
+                index: b as u16,
+                n_particles: 0,
+                movable: false,
+                reference: tank_ref,
+            })
+            .collect();
         for_each_index::<D>(&lo, &hi, |idx| {
             let interior = (0..D).all(|k| idx[k] >= 0 && idx[k] < n_in[k]);
             if !interior {
-                particles.push(lattice(idx), Kind::Wall, 0);
+                let b = wall_body(idx);
+                particles.push(lattice(idx), Kind::Wall, b);
+                bodies[b as usize].n_particles += 1;
             }
         });
-        bodies[0].n_particles = particles.len() - n_fluid;
+        let n_tank = bodies.len();
         // Obstacles: hollow boxes of `layers` dummy layers on their own lattice.
         for (b, (o, spec)) in obstacles.iter().zip(&c.obstacles).enumerate() {
             let before = particles.len();
@@ -165,13 +221,16 @@ impl LoadedCase {
                     let x = SVector::<f64, D>::from_fn(|k, _| {
                         o.min[k] + (idx[k] as f64 + 0.5) * step[k]
                     });
-                    particles.push(x, Kind::Wall, (b + 1) as u16);
+                    particles.push(x, Kind::Wall, (n_tank + b) as u16);
                 }
             });
+            let centre: Vec<f64> = (0..D).map(|k| 0.5 * (o.min[k] + o.max[k])).collect();
             bodies.push(BodyInfo {
                 name: spec.name.clone(),
-                index: (b + 1) as u16,
+                index: (n_tank + b) as u16,
                 n_particles: particles.len() - before,
+                movable: spec.movable,
+                reference: pad(spec.reference.as_deref().unwrap_or(&centre)),
             });
         }
         // Domain: the walls' outer box, two kernel supports of margin, and room above an

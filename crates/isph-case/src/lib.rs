@@ -313,10 +313,23 @@ impl LoadedCase {
                 return Err(self.invalid(&format!("water.{i}"), "water lies outside the tank"));
             }
         }
-        let mut names = vec![c.tank.name.clone()];
+        if let Some(r) = &c.tank.reference {
+            vec_len("tank.reference", r)?;
+        }
+        let mut names = if c.tank.split_walls {
+            ["bottom", "left", "right", "front", "back", "lid"]
+                .iter()
+                .map(|w| format!("{}.{w}", c.tank.name))
+                .collect()
+        } else {
+            vec![c.tank.name.clone()]
+        };
         for (i, o) in c.obstacles.iter().enumerate() {
             vec_len(&format!("obstacles.{i}.min"), &o.min)?;
             vec_len(&format!("obstacles.{i}.max"), &o.max)?;
+            if let Some(r) = &o.reference {
+                vec_len(&format!("obstacles.{i}.reference"), r)?;
+            }
             if (0..dim).any(|k| o.max[k] <= o.min[k]) {
                 return Err(self.invalid(
                     &format!("obstacles.{i}.max"),
@@ -335,6 +348,11 @@ impl LoadedCase {
                 ));
             }
             names.push(o.name.clone());
+        }
+        for (i, p) in c.plugins.iter().enumerate() {
+            if p.name().trim().is_empty() {
+                return Err(self.invalid(&format!("plugins.{i}.name"), "must not be empty"));
+            }
         }
         let mut pnames: Vec<&str> = vec![];
         for (i, p) in c.probes.iter().enumerate() {

@@ -44,6 +44,9 @@ pub struct Case {
     /// Outputs.
     #[serde(default)]
     pub output: Output,
+    /// Plugins (`[[plugins]]`) run around each step, in order.
+    #[serde(default)]
+    pub plugins: Vec<PluginSpec>,
 }
 
 /// Physical constants.
@@ -201,6 +204,16 @@ pub struct Tank {
     /// Whether the tank has a lid. Default false (open top).
     #[serde(default)]
     pub lid: bool,
+    /// Report each wall as its own body, named `<name>.bottom`, `<name>.left` (x min),
+    /// `<name>.right` (x max), in 3D also `<name>.front` (y min) and `<name>.back`
+    /// (y max), and `<name>.lid`. Corner blocks belong to the floor (or lid). Default
+    /// false: the whole tank is one body.
+    #[serde(default)]
+    pub split_walls: bool,
+    /// Point about which the moments on the tank's bodies are given (m). Default the
+    /// origin.
+    #[serde(default)]
+    pub reference: Option<Vec<f64>>,
 }
 
 /// An axis-aligned box region.
@@ -223,6 +236,39 @@ pub struct Obstacle {
     pub min: Vec<f64>,
     /// Upper corner (m).
     pub max: Vec<f64>,
+    /// Whether external code may prescribe the body's rigid motion. Default false.
+    #[serde(default)]
+    pub movable: bool,
+    /// Point about which its moment is given, and about which it rotates when moved
+    /// (m). Default the box centre.
+    #[serde(default)]
+    pub reference: Option<Vec<f64>>,
+}
+
+/// A plugin run around each step (`[[plugins]]`), chosen by `kind`.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum PluginSpec {
+    /// A plugin in a shared library with the C plugin ABI (`include/isph_plugin.h`).
+    C {
+        /// Name used in messages and errors.
+        name: String,
+        /// Path of the shared library; relative paths are taken from the case file's
+        /// folder.
+        path: String,
+        /// Free-form configuration string handed to the plugin at initialization.
+        #[serde(default)]
+        config: String,
+    },
+}
+
+impl PluginSpec {
+    /// The plugin's name.
+    pub fn name(&self) -> &str {
+        match self {
+            PluginSpec::C { name, .. } => name,
+        }
+    }
 }
 
 /// A probe, chosen by `kind`.

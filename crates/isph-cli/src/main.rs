@@ -81,7 +81,7 @@ fn main() -> Result<()> {
             let out = out.unwrap_or_else(|| PathBuf::from("out").join(&loaded.name));
             let pool = pool(threads)?;
             let n_threads = pool.current_num_threads();
-            pool.install(|| run::run(&loaded, &out, n_threads, true))?;
+            pool.install(|| run::run(&loaded, case.parent(), &out, n_threads, true))?;
             Ok(())
         }
         Command::Check { case, set } => {

@@ -3,8 +3,10 @@
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use isph_case::LoadedCase;
-use isph_core::{Solver, SolverError};
-use isph_io::{ProbeCsv, ProbeInfo, PvdCollection, Summary};
+use isph_component::writers::{ProbeCsvWriter, VtpFrameWriter};
+use isph_component::Component;
+use isph_core::Solver;
+use isph_io::{ProbeInfo, Summary};
 use std::path::Path;
 use std::time::Instant;
 
@@ -16,58 +18,30 @@ pub struct Stats {
     pub cg_max: usize,
 }
 
-/// Run a loaded case to its end time, writing outputs to `out`.
-pub fn run(case: &LoadedCase, out: &Path, threads: usize, progress: bool) -> Result<Summary> {
-    match case.dimension {
-        2 => run_dim::<2>(case, out, threads, progress),
-        _ => run_dim::<3>(case, out, threads, progress),
-    }
-}
-
-fn probe_infos<const D: usize>(probes: &[isph_core::Probe<D>]) -> Vec<ProbeInfo> {
-    probes
-        .iter()
-        .map(|p| ProbeInfo {
-            name: p.name.clone(),
-            kind: p.kind.name().into(),
-            unit: p.kind.unit().into(),
-            position: p.kind.position().map(|x| x.iter().copied().collect()),
-        })
-        .collect()
-}
-
-fn run_dim<const D: usize>(
+/// Run a loaded case to its end time through the component, with the probe-CSV and
+/// VTK-frame writers as plugins (plus the case's own `[[plugins]]`), writing to `out`.
+pub fn run(
     case: &LoadedCase,
+    case_dir: Option<&Path>,
     out: &Path,
     threads: usize,
     progress: bool,
 ) -> Result<Summary> {
-    let setup = case.build::<D>()?;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    let n_fluid = setup.particles.n_fluid();
-    let n_wall = setup.particles.n_wall();
-    let mut solver = Solver::new(setup.params.clone(), setup.particles)?;
-    let names: Vec<&str> = setup.probes.iter().map(|p| p.name.as_str()).collect();
-    let mut csv = ProbeCsv::create(&out.join("probes.csv"), &names)?;
-    let mut values = vec![0.0; setup.probes.len()];
-    solver.evaluate_probes(&setup.probes, &mut values);
-    csv.write_row(0.0, &values)?;
-    let frames_dir = out.join("frames");
-    let mut pvd = None;
-    if let Some(_fi) = case.output.frame_interval {
-        std::fs::create_dir_all(&frames_dir)?;
-        let mut c = PvdCollection::new(&out.join("frames.pvd"));
-        let name = "frames/frame_00000.vtp";
-        isph_io::write_vtp(&out.join(name), solver.particles())?;
-        c.add(0.0, name)?;
-        pvd = Some(c);
-    }
-    let end = case.time.end;
-    let dt_ref = solver.params().time_stepping.dt_ref();
+    let mut comp = Component::from_case(case.clone(), case_dir.map(Path::to_path_buf))?;
     let probe_dt = case.output.probe_interval;
     let frame_dt = case.output.frame_interval;
-    let mut k_probe = 1u64;
-    let mut k_frame = 1u64;
+    comp.add_plugin(Box::new(ProbeCsvWriter::new(
+        out.join("probes.csv"),
+        probe_dt,
+    )))?;
+    if let Some(f) = frame_dt {
+        comp.add_plugin(Box::new(VtpFrameWriter::new(out.to_path_buf(), f)))?;
+    }
+    comp.initialize()?;
+    let (n_fluid, n_wall) = comp.particle_counts();
+    let end = case.time.end;
+    let tol = 1e-9 * probe_dt.min(frame_dt.unwrap_or(f64::INFINITY));
     let bar = if progress {
         ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr())
     } else {
@@ -79,70 +53,74 @@ fn run_dim<const D: usize>(
     );
     let mut stats = Stats::default();
     let started = Instant::now();
-    let tol = 1e-6 * dt_ref;
-    let mut error: Option<SolverError> = None;
-    while solver.time() < end - tol {
-        let t = solver.time();
+    let mut error: Option<isph_component::ComponentError> = None;
+    let (mut k_probe, mut k_frame) = (1u64, 1u64);
+    while comp.time() < end - tol {
+        let t = comp.time();
+        // Couple at the next output time: probe or frame, whichever comes first.
+        while k_probe as f64 * probe_dt <= t + tol {
+            k_probe += 1;
+        }
         let mut target = end.min(k_probe as f64 * probe_dt);
         if let Some(f) = frame_dt {
+            while k_frame as f64 * f <= t + tol {
+                k_frame += 1;
+            }
             target = target.min(k_frame as f64 * f);
         }
-        match solver.step(target - t) {
+        match comp.do_step(t, target - t) {
             Ok(rep) => {
-                stats.steps += 1;
-                stats.cg_total += rep.cg_iterations as u64;
-                stats.cg_max = stats.cg_max.max(rep.cg_iterations);
+                stats.steps += rep.substeps as u64;
+                stats.cg_total += rep.cg_iterations;
+                stats.cg_max = stats.cg_max.max(rep.cg_iterations_max as usize);
             }
             Err(e) => {
                 error = Some(e);
                 break;
             }
         }
-        let t = solver.time();
-        if t >= k_probe as f64 * probe_dt - tol || t >= end - tol {
-            solver.evaluate_probes(&setup.probes, &mut values);
-            csv.write_row(t, &values)?;
-            while k_probe as f64 * probe_dt <= t + tol {
-                k_probe += 1;
-            }
-        }
-        if let (Some(f), Some(c)) = (frame_dt, pvd.as_mut()) {
-            if t >= k_frame as f64 * f - tol {
-                let name = format!("frames/frame_{k_frame:05}.vtp");
-                isph_io::write_vtp(&out.join(&name), solver.particles())?;
-                c.add(t, &name)?;
-                while k_frame as f64 * f <= t + tol {
-                    k_frame += 1;
-                }
-            }
-        }
-        if stats.steps % 20 == 0 {
-            let el = started.elapsed().as_secs_f64().max(1e-9);
-            bar.set_position(((t / end) * 1000.0) as u64);
-            bar.set_message(format!(
-                "{t:.4} s, {:.0} steps/s, CG {:.0}",
-                stats.steps as f64 / el,
-                stats.cg_total as f64 / stats.steps.max(1) as f64
-            ));
+        let t = comp.time();
+        let el = started.elapsed().as_secs_f64().max(1e-9);
+        bar.set_position(((t / end) * 1000.0) as u64);
+        bar.set_message(format!(
+            "{t:.4} s, {:.0} steps/s, CG {:.0}",
+            stats.steps as f64 / el,
+            stats.cg_total as f64 / stats.steps.max(1) as f64
+        ));
+    }
+    if error.is_none() {
+        if let Err(e) = comp.terminate() {
+            error = Some(e);
         }
     }
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
-    let pt = solver.phase_times();
+    let pt = comp.phase_times();
+    let dim = case.dimension as usize;
     let summary = Summary {
         case: case.name.clone(),
-        dimension: D,
+        dimension: dim,
         n_fluid,
         n_wall,
         steps: stats.steps,
-        t_end: solver.time(),
+        t_end: comp.time(),
         wall_time_s: wall,
         cg_iterations_mean: stats.cg_total as f64 / stats.steps.max(1) as f64,
         cg_iterations_max: stats.cg_max,
         particle_steps_per_second: (n_fluid + n_wall) as f64 * stats.steps as f64 / wall.max(1e-9),
         phase_seconds: [pt.neighbours, pt.assembly, pt.cg, pt.other],
         threads,
-        probes: probe_infos(&setup.probes),
+        probes: comp
+            .metadata()
+            .probes
+            .iter()
+            .map(|p| ProbeInfo {
+                name: p.name.clone(),
+                kind: p.kind.into(),
+                unit: p.unit.into(),
+                position: p.position.map(|x| x[..dim].to_vec()),
+            })
+            .collect(),
         error: error.as_ref().map(|e| e.to_string()),
     };
     isph_io::write_summary(&out.join("summary.json"), &summary)?;
@@ -150,7 +128,7 @@ fn run_dim<const D: usize>(
         return Err(e).with_context(|| {
             format!(
                 "run stopped; probes up to t = {:.6} s are in {}",
-                solver.time(),
+                comp.time(),
                 out.join("probes.csv").display()
             )
         });

@@ -28,7 +28,7 @@ pub use kernel::QuinticSpline;
 pub use params::{Aabb, CgParams, Params, Shifting, Smagorinsky, SurfaceCriterion, TimeStepping};
 pub use particles::{Kind, Particles, NO_BODY};
 pub use probes::{Probe, ProbeKind};
-pub use solver::{lattice_density, PhaseTimes, Solver, State, StepReport};
+pub use solver::{lattice_density, BodyLoad, PhaseTimes, Solver, State, StepReport};
 
 /// A vector of the simulation's dimension.
 pub type Vector<const D: usize> = nalgebra::SVector<f64, D>;

@@ -50,6 +50,36 @@ pub struct State<const D: usize> {
     pub time: f64,
     /// Steps taken.
     pub step: u64,
+    /// Largest eddy viscosity of the last step (m²/s), for the CFL Δt of the next one.
+    pub nu_t_max: f64,
+    /// Hydrodynamic load on each solid body in the last step, indexed by body.
+    pub loads: Vec<BodyLoad>,
+}
+
+/// Hydrodynamic load of the fluid on one solid body (N and N·m; per metre of span in 2D).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct BodyLoad {
+    /// Force (x, y, z); z = 0 in 2D.
+    pub force: [f64; 3],
+    /// Moment about the origin (x, y, z); only z in 2D.
+    pub moment: [f64; 3],
+}
+
+impl BodyLoad {
+    /// The moment about another point `c` (m): M_c = M_0 − c × F.
+    pub fn moment_about(&self, c: [f64; 3]) -> [f64; 3] {
+        let f = self.force;
+        let cxf = [
+            c[1] * f[2] - c[2] * f[1],
+            c[2] * f[0] - c[0] * f[2],
+            c[0] * f[1] - c[1] * f[0],
+        ];
+        [
+            self.moment[0] - cxf[0],
+            self.moment[1] - cxf[1],
+            self.moment[2] - cxf[2],
+        ]
+    }
 }
 
 /// Scratch buffers of the pipeline; no physical meaning between steps.
@@ -152,6 +182,13 @@ impl<const D: usize> Solver<D> {
                 )));
             }
         }
+        let n_bodies = particles
+            .body
+            .iter()
+            .filter(|b| **b != crate::particles::NO_BODY)
+            .map(|b| *b as usize + 1)
+            .max()
+            .unwrap_or(0);
         let kernel = QuinticSpline::new(params.h, D);
         let rho_ref = lattice_density::<D>(&kernel, params.d0, params.mass());
         let grid = Grid::new(&params.domain, kernel.support());
@@ -160,9 +197,11 @@ impl<const D: usize> Solver<D> {
             kernel,
             rho_ref,
             state: State {
+                loads: vec![BodyLoad::default(); n_bodies],
                 particles,
                 time: 0.0,
                 step: 0,
+                nu_t_max: 0.0,
             },
             grid,
             scratch: Scratch::default(),
@@ -211,7 +250,10 @@ impl<const D: usize> Solver<D> {
 
     /// Replace the state (for restoring a saved run). The particle count must match.
     pub fn set_state(&mut self, state: State<D>) -> Result<(), SolverError> {
-        if state.particles.len() != self.state.particles.len() || !state.particles.is_consistent() {
+        if state.particles.len() != self.state.particles.len()
+            || !state.particles.is_consistent()
+            || state.loads.len() != self.state.loads.len()
+        {
             return Err(SolverError::InvalidSetup(
                 "state has a different particle count".into(),
             ));
@@ -235,7 +277,7 @@ impl<const D: usize> Solver<D> {
                     .filter(|(_, k)| **k == Kind::Fluid)
                     .map(|(v, _)| v.norm())
                     .fold(0.0, f64::max);
-                let nu_max = self.params.nu + self.scratch.nu_t.iter().copied().fold(0.0, f64::max);
+                let nu_max = self.params.nu + self.state.nu_t_max;
                 let mut dt = dt_max;
                 if umax > 0.0 {
                     dt = dt.min(cfl * self.params.h / umax);
@@ -265,12 +307,14 @@ impl<const D: usize> Solver<D> {
         let t1 = std::time::Instant::now();
         let (n_unknowns, n_fs) = self.densities_and_flags();
         self.eddy_viscosity();
+        let nu_t_max = self.scratch.nu_t.iter().copied().fold(0.0, f64::max);
         self.predictor(dt);
         self.assemble(dt, alpha);
         let t2 = std::time::Instant::now();
         let res = self.solve_ppe()?;
         let t3 = std::time::Instant::now();
         let max_speed = self.correct_and_advect(dt)?;
+        self.state.nu_t_max = nu_t_max;
         let t4 = std::time::Instant::now();
         self.times.neighbours += (t1 - t0).as_secs_f64();
         self.times.assembly += (t2 - t1).as_secs_f64();
@@ -698,6 +742,98 @@ impl<const D: usize> Solver<D> {
             });
     }
 
+    /// Hydrodynamic loads on the solid bodies from the fluid–dummy pairs of this step:
+    /// the pair pressure force of the momentum-conserving form (Asai 2012, Eq. (2.17)),
+    /// f_j = V_i V_j (p_i + p_j) ∇_iW_ij on dummy j from fluid i, plus the reaction of
+    /// the Morris viscous term (Eq. (2.19)), −ρ0 V_i V_j (ν_i + ν_j) F_ij (u_i − u_j).
+    /// Summed in particle order, so the result does not depend on the thread count.
+    fn body_loads(
+        params: &Params<D>,
+        nl: &NeighbourList,
+        p: &Particles<D>,
+        pr: &[f64],
+        nu_t: &[f64],
+        loads: &mut [BodyLoad],
+    ) {
+        let v = params.volume();
+        let rho0 = params.rho0;
+        let nu = params.nu;
+        let eta2 = params.eta2_over_h2 * params.h * params.h;
+        loads.iter_mut().for_each(|l| *l = BodyLoad::default());
+        for i in 0..p.len() {
+            if p.kind[i] != Kind::Fluid {
+                continue;
+            }
+            for k in nl.start[i]..nl.start[i + 1] {
+                let j = nl.j[k] as usize;
+                if p.kind[j] != Kind::Wall {
+                    continue;
+                }
+                let x = p.pos[i] - p.pos[j];
+                let r2 = x.norm_squared();
+                let g = nl.grad[k];
+                let fp = (v * v * (pr[i] + pr[j]) * g) * x;
+                let f = g * r2 / (r2 + eta2);
+                let fv =
+                    (-rho0 * v * v * (2.0 * nu + nu_t[i] + nu_t[j]) * f) * (p.vel[i] - p.vel[j]);
+                let fj = pad3(&(fp + fv));
+                let xj = pad3(&p.pos[j]);
+                let l = &mut loads[p.body[j] as usize];
+                for a in 0..3 {
+                    l.force[a] += fj[a];
+                }
+                l.moment[0] += xj[1] * fj[2] - xj[2] * fj[1];
+                l.moment[1] += xj[2] * fj[0] - xj[0] * fj[2];
+                l.moment[2] += xj[0] * fj[1] - xj[1] * fj[0];
+            }
+        }
+    }
+
+    /// Prescribe the rigid motion of one body: `f(id, position)` returns the new position
+    /// and velocity (m, m/s) of each of its dummy particles. Takes effect in the next step.
+    /// Fails, changing nothing, when a particle would leave the domain or is not finite.
+    pub fn set_body_kinematics(
+        &mut self,
+        body: u16,
+        f: impl Fn(u32) -> (SVector<f64, D>, SVector<f64, D>) + Sync,
+    ) -> Result<(), SolverError> {
+        let p = &self.state.particles;
+        let domain = self.params.domain;
+        let bad = (0..p.len()).find(|&i| {
+            if p.body[i] != body {
+                return false;
+            }
+            let (x, u) = f(p.id[i]);
+            !(domain.contains(&x) && u.iter().all(|c| c.is_finite()))
+        });
+        if let Some(i) = bad {
+            let (x, _) = f(p.id[i]);
+            return Err(SolverError::LeftDomain {
+                step: self.state.step,
+                time: self.state.time,
+                particle: p.id[i],
+                position: pad3(&x),
+            });
+        }
+        let p = &mut self.state.particles;
+        let (body_of, id) = (&p.body, &p.id);
+        p.pos
+            .par_iter_mut()
+            .zip(p.vel.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (x, u))| {
+                if body_of[i] == body {
+                    (*x, *u) = f(id[i]);
+                }
+            });
+        Ok(())
+    }
+
+    /// Number of solid bodies (largest body index + 1).
+    pub fn n_bodies(&self) -> usize {
+        self.state.loads.len()
+    }
+
     /// Steps 8–9: corrector u^{n+1} = u* − (Δt/ρ0)∇p (Asai 2012, Eqs. (2.6)/(2.17)),
     /// then x^{n+1} = x^n + Δt u^{n+1}. Commits the step only when everything is finite
     /// and inside the domain. Returns the largest fluid speed.
@@ -782,6 +918,9 @@ impl<const D: usize> Solver<D> {
                     position: pad3(&x),
                 }
             });
+        }
+        if !st.loads.is_empty() {
+            Self::body_loads(&self.params, nl, p, pr, &sc.nu_t, &mut st.loads);
         }
         let p = &mut st.particles;
         std::mem::swap(&mut p.vel, &mut sc.vel_new);

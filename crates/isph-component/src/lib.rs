@@ -1,0 +1,795 @@
+//! `isph-component`: the solver as a step-able co-simulation component.
+//!
+//! One interface for every embedding: the `isph` CLI, the C ABI (`isph-capi`), C
+//! plugins and the iceoryx2 / ROS 2 / FMU adapters.
+//!
+//! - Lifecycle: [`Component::from_file`] / [`Component::from_toml`], then
+//!   [`Component::initialize`], any number of [`Component::do_step`], then
+//!   [`Component::terminate`].
+//! - Outputs after each step: probe values, the force and moment on every solid body,
+//!   the free-surface particles.
+//! - Inputs before a step: the rigid motion of bodies marked `movable`.
+//! - State: [`Component::save_state`] / [`Component::restore_state`], bit-identical.
+//! - Plugins ([`Plugin`]) run around each step.
+#![warn(missing_docs)]
+
+mod cplugin;
+mod error;
+mod plugin;
+mod state;
+pub mod writers;
+
+pub use cplugin::{CPlugin, ISPH_PLUGIN_ABI_VERSION, ISPH_PLUGIN_ENTRY};
+pub use error::ComponentError;
+pub use isph_core::BodyLoad;
+pub use plugin::{Inputs, ParticleView, Plugin, PluginError};
+
+use isph_case::LoadedCase;
+use isph_core::{Kind, Probe, Solver, State};
+use nalgebra::{SVector, UnitQuaternion, Vector3};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::{Path, PathBuf};
+
+/// A probe as the outside world sees it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProbeMeta {
+    /// Name (CSV column, lookup key).
+    pub name: String,
+    /// `pressure`, `density`, `height` or `front`.
+    pub kind: &'static str,
+    /// SI unit of its value.
+    pub unit: &'static str,
+    /// Position (m), padded to 3 components; `None` for `front`.
+    pub position: Option<[f64; 3]>,
+}
+
+/// A solid body as the outside world sees it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodyMeta {
+    /// Name (lookup key).
+    pub name: String,
+    /// Index in [`Outputs::loads`].
+    pub index: usize,
+    /// Whether its motion may be prescribed.
+    pub movable: bool,
+    /// Initial reference point (m): moments are about the body's current reference point.
+    pub reference: [f64; 3],
+    /// Number of dummy particles.
+    pub n_particles: usize,
+}
+
+/// Case metadata handed to plugins at initialization.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Metadata {
+    /// Case name.
+    pub case_name: String,
+    /// 2 or 3.
+    pub dimension: usize,
+    /// Probes in case order.
+    pub probes: Vec<ProbeMeta>,
+    /// Bodies in index order.
+    pub bodies: Vec<BodyMeta>,
+    /// Unit of body forces: "N" in 3D, "N/m" (per metre of span) in 2D.
+    pub force_unit: &'static str,
+    /// Unit of body moments: "N m" in 3D, "N m/m" in 2D.
+    pub moment_unit: &'static str,
+    /// Probe output interval of the case (s), a natural coupling step.
+    pub probe_interval: f64,
+    /// Particle-frame interval of the case (s), if any.
+    pub frame_interval: Option<f64>,
+    /// End time of the case (s).
+    pub end_time: f64,
+}
+
+/// What one `do_step` did.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepReport {
+    /// Solver sub-steps taken.
+    pub substeps: u32,
+    /// CG iterations over all sub-steps.
+    pub cg_iterations: u64,
+    /// Largest CG iteration count of one sub-step.
+    pub cg_iterations_max: u32,
+    /// Largest final relative CG residual of the sub-steps.
+    pub cg_residual: f64,
+    /// Free-surface particles after the last sub-step.
+    pub n_free_surface: u32,
+    /// Largest fluid speed after the step (m/s).
+    pub max_speed: f64,
+}
+
+/// Outputs after the last step (or after initialization).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Outputs {
+    /// Simulated time (s).
+    pub time: f64,
+    /// Coupling steps taken.
+    pub steps: u64,
+    /// Probe values in case order, SI units.
+    pub probes: Vec<f64>,
+    /// Load on each body of its last sub-step, the moment about the body's current
+    /// reference point.
+    pub loads: Vec<BodyLoad>,
+    /// Report of the last step.
+    pub report: StepReport,
+}
+
+/// Prescribed rigid motion of a movable body, set before a step.
+///
+/// The pose is that of the body's reference point at the start of the step; the
+/// velocities hold during the step, so the body ends the step at
+/// `position + velocity·h`, rotated by `angular_velocity·h`, and keeps moving that way
+/// until the next call.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RigidMotion {
+    /// Position of the reference point (m); in 2D z must be 0.
+    pub position: [f64; 3],
+    /// Orientation relative to the initial one, a unit quaternion (w, x, y, z); in 2D
+    /// a rotation about z only.
+    pub orientation: [f64; 4],
+    /// Linear velocity (m/s); in 2D z must be 0.
+    pub velocity: [f64; 3],
+    /// Angular velocity (rad/s); in 2D only z may be non-zero.
+    pub angular_velocity: [f64; 3],
+}
+
+impl RigidMotion {
+    /// At rest at `position` in the initial orientation.
+    pub fn at_rest(position: [f64; 3]) -> Self {
+        Self {
+            position,
+            orientation: [1.0, 0.0, 0.0, 0.0],
+            velocity: [0.0; 3],
+            angular_velocity: [0.0; 3],
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Life {
+    Created,
+    Running,
+    Terminated,
+}
+
+struct Inner<const D: usize> {
+    solver: Solver<D>,
+    probes: Vec<Probe<D>>,
+    backup: State<D>,
+    /// For each movable body: (particle id, offset from the initial reference point).
+    local: Vec<Vec<(u32, Vector3<f64>)>>,
+}
+
+enum Sim {
+    D2(Box<Inner<2>>),
+    D3(Box<Inner<3>>),
+}
+
+/// The isph co-simulation component. See the crate documentation.
+pub struct Component {
+    case: LoadedCase,
+    base_dir: Option<PathBuf>,
+    sim: Sim,
+    meta: Metadata,
+    poses: Vec<RigidMotion>,
+    outputs: Outputs,
+    life: Life,
+    plugins: Vec<Box<dyn Plugin>>,
+    inputs: Vec<(usize, RigidMotion)>,
+}
+
+fn pad3<const D: usize>(x: &SVector<f64, D>) -> Vector3<f64> {
+    let mut p = Vector3::zeros();
+    for k in 0..D.min(3) {
+        p[k] = x[k];
+    }
+    p
+}
+
+fn unpad<const D: usize>(x: &Vector3<f64>) -> SVector<f64, D> {
+    SVector::<f64, D>::from_fn(|k, _| x[k])
+}
+
+fn panic_message(e: Box<dyn std::any::Any + Send>) -> String {
+    if let Some(s) = e.downcast_ref::<&str>() {
+        (*s).to_string()
+    } else if let Some(s) = e.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "panic".into()
+    }
+}
+
+impl<const D: usize> Inner<D> {
+    fn new(case: &LoadedCase) -> Result<(Self, Vec<BodyMeta>, Vec<ProbeMeta>), ComponentError> {
+        let setup = case.build::<D>()?;
+        let bodies: Vec<BodyMeta> = setup
+            .bodies
+            .iter()
+            .map(|b| BodyMeta {
+                name: b.name.clone(),
+                index: b.index as usize,
+                movable: b.movable,
+                reference: b.reference,
+                n_particles: b.n_particles,
+            })
+            .collect();
+        let probes = setup
+            .probes
+            .iter()
+            .map(|p| ProbeMeta {
+                name: p.name.clone(),
+                kind: p.kind.name(),
+                unit: p.kind.unit(),
+                position: p.kind.position().map(|x| pad3(&x).into()),
+            })
+            .collect();
+        let mut local = vec![Vec::new(); bodies.len()];
+        for i in 0..setup.particles.len() {
+            let b = setup.particles.body[i];
+            if setup.particles.kind[i] == Kind::Wall && bodies[b as usize].movable {
+                let r = Vector3::from(bodies[b as usize].reference);
+                local[b as usize].push((setup.particles.id[i], pad3(&setup.particles.pos[i]) - r));
+            }
+        }
+        for l in &mut local {
+            l.sort_by_key(|(id, _)| *id);
+        }
+        let solver = Solver::new(setup.params.clone(), setup.particles)?;
+        let backup = solver.state().clone();
+        Ok((
+            Self {
+                solver,
+                probes: setup.probes,
+                backup,
+                local,
+            },
+            bodies,
+            probes,
+        ))
+    }
+
+    /// Place the movable bodies at their poses advanced by `tau` seconds.
+    fn place_bodies(&mut self, poses: &[RigidMotion], tau: f64) -> Result<(), ComponentError> {
+        for (b, local) in self.local.iter().enumerate() {
+            if local.is_empty() {
+                continue;
+            }
+            let m = &poses[b];
+            let v = Vector3::from(m.velocity);
+            let w = Vector3::from(m.angular_velocity);
+            let c = Vector3::from(m.position) + v * tau;
+            let q0 = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                m.orientation[0],
+                m.orientation[1],
+                m.orientation[2],
+                m.orientation[3],
+            ));
+            let q = UnitQuaternion::from_scaled_axis(w * tau) * q0;
+            let f = |id: u32| {
+                let k = local
+                    .binary_search_by_key(&id, |(i, _)| *i)
+                    .expect("body particle ids are fixed");
+                let r = q * local[k].1;
+                let x = c + r;
+                let u = v + w.cross(&r);
+                (unpad::<D>(&x), unpad::<D>(&u))
+            };
+            self.solver.set_body_kinematics(b as u16, f)?;
+        }
+        Ok(())
+    }
+
+    fn advance(
+        &mut self,
+        poses: &[RigidMotion],
+        t: f64,
+        h: f64,
+    ) -> Result<StepReport, ComponentError> {
+        self.backup.clone_from(self.solver.state());
+        let r = self.advance_inner(poses, t, h);
+        if r.is_err() {
+            // Roll back: the component is where it was before the call.
+            self.solver
+                .set_state(self.backup.clone())
+                .expect("the backup has this solver's shape");
+        }
+        r
+    }
+
+    fn advance_inner(
+        &mut self,
+        poses: &[RigidMotion],
+        t: f64,
+        h: f64,
+    ) -> Result<StepReport, ComponentError> {
+        let end = t + h;
+        let tol = 1e-9 * h;
+        let mut rep = StepReport::default();
+        loop {
+            let now = self.solver.time();
+            if now >= end - tol {
+                break;
+            }
+            self.place_bodies(poses, now - t)?;
+            let r = self.solver.step(end - now)?;
+            rep.substeps += 1;
+            rep.cg_iterations += r.cg_iterations as u64;
+            rep.cg_iterations_max = rep.cg_iterations_max.max(r.cg_iterations as u32);
+            rep.cg_residual = rep.cg_residual.max(r.cg_residual);
+            rep.n_free_surface = r.n_free_surface as u32;
+            rep.max_speed = r.max_speed;
+        }
+        // Leave the bodies at their end-of-step pose.
+        self.place_bodies(poses, h)?;
+        Ok(rep)
+    }
+
+    fn fill_outputs(&self, out: &mut Outputs, poses: &[RigidMotion]) {
+        out.time = self.solver.time();
+        out.probes.resize(self.probes.len(), 0.0);
+        self.solver.evaluate_probes(&self.probes, &mut out.probes);
+        let loads = &self.solver.state().loads;
+        out.loads.clear();
+        out.loads
+            .extend(loads.iter().zip(poses).map(|(l, m)| BodyLoad {
+                force: l.force,
+                moment: l.moment_about(m.position),
+            }));
+    }
+
+    fn free_surface(&self) -> impl Iterator<Item = (Vector3<f64>, Vector3<f64>)> + '_ {
+        let p = self.solver.particles();
+        (0..p.len())
+            .filter(move |&i| p.kind[i] == Kind::Fluid && p.free_surface[i])
+            .map(move |i| (pad3(&p.pos[i]), pad3(&p.vel[i])))
+    }
+}
+
+macro_rules! with_sim {
+    ($self:expr, $s:ident => $body:expr) => {
+        match &$self.sim {
+            Sim::D2($s) => $body,
+            Sim::D3($s) => $body,
+        }
+    };
+}
+macro_rules! with_sim_mut {
+    ($self:expr, $s:ident => $body:expr) => {
+        match &mut $self.sim {
+            Sim::D2($s) => $body,
+            Sim::D3($s) => $body,
+        }
+    };
+}
+
+impl Component {
+    /// Create from a case file with `KEY=VALUE` overrides. Plugins of the case's
+    /// `[[plugins]]` are loaded now, paths relative to the case file's folder.
+    pub fn from_file(path: &Path, overrides: &[String]) -> Result<Self, ComponentError> {
+        let case = isph_case::load_file(path, overrides)?;
+        let dir = path.parent().map(|p| p.to_path_buf());
+        Self::from_case(case, dir)
+    }
+
+    /// Create from case text (TOML) with `KEY=VALUE` overrides. Relative plugin paths
+    /// are taken from the current directory.
+    pub fn from_toml(text: &str, overrides: &[String]) -> Result<Self, ComponentError> {
+        let case = isph_case::load_str(text, overrides)?;
+        Self::from_case(case, None)
+    }
+
+    /// Create from an already loaded case.
+    pub fn from_case(case: LoadedCase, base_dir: Option<PathBuf>) -> Result<Self, ComponentError> {
+        let (sim, bodies, probes) = match case.dimension {
+            2 => {
+                let (i, b, p) = Inner::<2>::new(&case)?;
+                (Sim::D2(Box::new(i)), b, p)
+            }
+            _ => {
+                let (i, b, p) = Inner::<3>::new(&case)?;
+                (Sim::D3(Box::new(i)), b, p)
+            }
+        };
+        let d = case.dimension as usize;
+        let meta = Metadata {
+            case_name: case.name.clone(),
+            dimension: d,
+            probes,
+            bodies,
+            force_unit: if d == 2 { "N/m" } else { "N" },
+            moment_unit: if d == 2 { "N m/m" } else { "N m" },
+            probe_interval: case.output.probe_interval,
+            frame_interval: case.output.frame_interval,
+            end_time: case.time.end,
+        };
+        let poses = meta
+            .bodies
+            .iter()
+            .map(|b| RigidMotion::at_rest(b.reference))
+            .collect();
+        let mut c = Self {
+            case,
+            base_dir,
+            sim,
+            meta,
+            poses,
+            outputs: Outputs::default(),
+            life: Life::Created,
+            plugins: Vec::new(),
+            inputs: Vec::new(),
+        };
+        c.refresh_outputs();
+        let specs = c.case.plugins.clone();
+        for spec in &specs {
+            let p = CPlugin::load(spec, c.base_dir.as_deref())?;
+            c.plugins.push(Box::new(p));
+        }
+        Ok(c)
+    }
+
+    fn refresh_outputs(&mut self) {
+        let mut out = std::mem::take(&mut self.outputs);
+        with_sim!(self, s => s.fill_outputs(&mut out, &self.poses));
+        self.outputs = out;
+    }
+
+    /// The case.
+    pub fn case(&self) -> &LoadedCase {
+        &self.case
+    }
+    /// Case metadata: probes, bodies, units.
+    pub fn metadata(&self) -> &Metadata {
+        &self.meta
+    }
+    /// Outputs after the last step.
+    pub fn outputs(&self) -> &Outputs {
+        &self.outputs
+    }
+    /// Simulated time (s).
+    pub fn time(&self) -> f64 {
+        self.outputs.time
+    }
+    /// Wall time per solver phase, accumulated (s): neighbours, assembly, CG, other.
+    pub fn phase_times(&self) -> isph_core::PhaseTimes {
+        with_sim!(self, s => s.solver.phase_times())
+    }
+    /// Numbers of fluid and wall particles.
+    pub fn particle_counts(&self) -> (usize, usize) {
+        with_sim!(self, s => (s.solver.particles().n_fluid(), s.solver.particles().n_wall()))
+    }
+    /// Read-only view of the particles.
+    pub fn particles(&self) -> ParticleView<'_> {
+        match &self.sim {
+            Sim::D2(s) => ParticleView::D2(s.solver.particles()),
+            Sim::D3(s) => ParticleView::D3(s.solver.particles()),
+        }
+    }
+
+    /// Add a plugin (before `initialize`).
+    pub fn add_plugin(&mut self, plugin: Box<dyn Plugin>) -> Result<(), ComponentError> {
+        if self.life != Life::Created {
+            return Err(ComponentError::Lifecycle {
+                call: "add_plugin",
+                state: "after initialize",
+            });
+        }
+        self.plugins.push(plugin);
+        Ok(())
+    }
+
+    /// Names of the plugins, in the order they run.
+    pub fn plugin_names(&self) -> Vec<String> {
+        self.plugins.iter().map(|p| p.name().to_string()).collect()
+    }
+
+    fn check_running(&self, call: &'static str) -> Result<(), ComponentError> {
+        match self.life {
+            Life::Running => Ok(()),
+            Life::Created => Err(ComponentError::Lifecycle {
+                call,
+                state: "before initialize",
+            }),
+            Life::Terminated => Err(ComponentError::Lifecycle {
+                call,
+                state: "after terminate",
+            }),
+        }
+    }
+
+    /// Initialize: tell the plugins. Outputs are those of t = 0.
+    pub fn initialize(&mut self) -> Result<(), ComponentError> {
+        if self.life != Life::Created {
+            return Err(ComponentError::Lifecycle {
+                call: "initialize",
+                state: "twice",
+            });
+        }
+        self.life = Life::Running;
+        self.run_plugins("initialize")
+    }
+
+    fn run_plugins(&mut self, phase: &'static str) -> Result<(), ComponentError> {
+        let view = match &self.sim {
+            Sim::D2(s) => ParticleView::D2(s.solver.particles()),
+            Sim::D3(s) => ParticleView::D3(s.solver.particles()),
+        };
+        for p in self.plugins.iter_mut() {
+            let name = p.name().to_string();
+            let r = catch_unwind(AssertUnwindSafe(|| match phase {
+                "initialize" => p.initialize(&self.meta, &self.outputs, view),
+                "after_step" => p.after_step(&self.meta, &self.outputs, view),
+                _ => p.terminate(&self.meta, &self.outputs),
+            }));
+            let message = match r {
+                Ok(Ok(())) => continue,
+                Ok(Err(e)) => e.to_string(),
+                Err(panic) => format!("panicked: {}", panic_message(panic)),
+            };
+            return Err(ComponentError::Plugin {
+                name,
+                phase,
+                message,
+            });
+        }
+        Ok(())
+    }
+
+    /// Prescribe the motion of a movable body for the next step.
+    pub fn set_body_motion(
+        &mut self,
+        body: usize,
+        motion: RigidMotion,
+    ) -> Result<(), ComponentError> {
+        if self.life == Life::Terminated {
+            return Err(ComponentError::Lifecycle {
+                call: "set_body_motion",
+                state: "after terminate",
+            });
+        }
+        let b = self
+            .meta
+            .bodies
+            .get(body)
+            .ok_or_else(|| ComponentError::UnknownBody(format!("#{body}")))?;
+        if !b.movable {
+            return Err(ComponentError::NotMovable(b.name.clone()));
+        }
+        let all = motion
+            .position
+            .iter()
+            .chain(&motion.orientation)
+            .chain(&motion.velocity)
+            .chain(&motion.angular_velocity);
+        if !all.clone().all(|v| v.is_finite()) {
+            return Err(ComponentError::InvalidArgument(format!(
+                "motion of `{}` is not finite",
+                b.name
+            )));
+        }
+        let qn = motion.orientation.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if (qn - 1.0).abs() > 1e-6 {
+            return Err(ComponentError::InvalidArgument(format!(
+                "orientation of `{}` must be a unit quaternion (norm {qn})",
+                b.name
+            )));
+        }
+        if self.meta.dimension == 2 {
+            let o = motion.orientation;
+            let bad = motion.position[2] != 0.0
+                || motion.velocity[2] != 0.0
+                || motion.angular_velocity[0] != 0.0
+                || motion.angular_velocity[1] != 0.0
+                || o[1] != 0.0
+                || o[2] != 0.0;
+            if bad {
+                return Err(ComponentError::InvalidArgument(format!(
+                    "2D motion of `{}` must stay in the x–y plane and rotate about z",
+                    b.name
+                )));
+            }
+        }
+        self.poses[body] = motion;
+        Ok(())
+    }
+
+    /// The current pose and velocities of every body (at rest for fixed ones).
+    pub fn body_motions(&self) -> &[RigidMotion] {
+        &self.poses
+    }
+
+    /// Index of a body by name.
+    pub fn body_index(&self, name: &str) -> Result<usize, ComponentError> {
+        self.meta
+            .bodies
+            .iter()
+            .position(|b| b.name == name)
+            .ok_or_else(|| ComponentError::UnknownBody(name.into()))
+    }
+
+    /// Index of a probe by name.
+    pub fn probe_index(&self, name: &str) -> Result<usize, ComponentError> {
+        self.meta
+            .probes
+            .iter()
+            .position(|p| p.name == name)
+            .ok_or_else(|| ComponentError::UnknownProbe(name.into()))
+    }
+
+    /// Value of a probe by name.
+    pub fn probe(&self, name: &str) -> Result<f64, ComponentError> {
+        Ok(self.outputs.probes[self.probe_index(name)?])
+    }
+
+    /// Advance from `t` (which must be the current time) exactly to `t + h`, with as
+    /// many solver sub-steps as the case's Δt needs. Plugins run before and after.
+    ///
+    /// On a solver error the component rolls back to `t`: nothing is lost, and the
+    /// caller may retry (e.g. with a smaller `h`) or stop.
+    pub fn do_step(&mut self, t: f64, h: f64) -> Result<StepReport, ComponentError> {
+        self.check_running("do_step")?;
+        if !(h.is_finite() && h > 0.0) {
+            return Err(ComponentError::InvalidArgument(format!(
+                "step size h must be positive and finite, got {h}"
+            )));
+        }
+        let now = self.outputs.time;
+        if !t.is_finite() || (t - now).abs() > 1e-9 * now.abs().max(1.0) {
+            return Err(ComponentError::InvalidArgument(format!(
+                "do_step from t = {t} s but the component is at t = {now} s"
+            )));
+        }
+        // Plugins may set body inputs first.
+        let mut plugins = std::mem::take(&mut self.plugins);
+        let r = self.plugins_before_step(&mut plugins, t, h);
+        self.plugins = plugins;
+        r?;
+        let poses = self.poses.clone();
+        let rep = with_sim_mut!(self, s => s.advance(&poses, t, h))?;
+        // Advance the poses of the movable bodies to t + h.
+        for (m, b) in self.poses.iter_mut().zip(&self.meta.bodies) {
+            if !b.movable {
+                continue;
+            }
+            let v = Vector3::from(m.velocity);
+            let w = Vector3::from(m.angular_velocity);
+            let c = Vector3::from(m.position) + v * h;
+            let q0 = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                m.orientation[0],
+                m.orientation[1],
+                m.orientation[2],
+                m.orientation[3],
+            ));
+            let q = UnitQuaternion::from_scaled_axis(w * h) * q0;
+            m.position = c.into();
+            m.orientation = [q.w, q.i, q.j, q.k];
+        }
+        self.outputs.steps += 1;
+        self.outputs.report = rep;
+        self.refresh_outputs();
+        self.run_plugins("after_step")?;
+        Ok(rep)
+    }
+
+    fn plugins_before_step(
+        &mut self,
+        plugins: &mut [Box<dyn Plugin>],
+        t: f64,
+        h: f64,
+    ) -> Result<(), ComponentError> {
+        let mut requests = std::mem::take(&mut self.inputs);
+        let mut result = Ok(());
+        for p in plugins.iter_mut() {
+            let name = p.name().to_string();
+            requests.clear();
+            let mut inputs = Inputs::new(&mut requests);
+            let r = catch_unwind(AssertUnwindSafe(|| {
+                p.before_step(&self.meta, &self.outputs, t, h, &mut inputs)
+            }));
+            let message = match r {
+                Ok(Ok(())) => requests
+                    .iter()
+                    .find_map(|(b, m)| self.set_body_motion(*b, *m).err())
+                    .map(|e| e.to_string()),
+                Ok(Err(e)) => Some(e.to_string()),
+                Err(panic) => Some(format!("panicked: {}", panic_message(panic))),
+            };
+            if let Some(message) = message {
+                result = Err(ComponentError::Plugin {
+                    name,
+                    phase: "before_step",
+                    message,
+                });
+                break;
+            }
+        }
+        requests.clear();
+        self.inputs = requests;
+        result
+    }
+
+    /// Number of free-surface fluid particles now.
+    pub fn free_surface_count(&self) -> usize {
+        with_sim!(self, s => s.free_surface().count())
+    }
+
+    /// Copy the free-surface particles into caller buffers, 3 components each (z = 0 in
+    /// 2D): positions (m) and velocities (m/s). Both buffers need at least
+    /// 3·[`Self::free_surface_count`] entries; returns the particle count. Nothing is
+    /// written when a buffer is short.
+    pub fn copy_free_surface(
+        &self,
+        pos: &mut [f64],
+        vel: &mut [f64],
+    ) -> Result<usize, ComponentError> {
+        let n = self.free_surface_count();
+        if pos.len() < 3 * n || vel.len() < 3 * n {
+            return Err(ComponentError::InvalidArgument(format!(
+                "free-surface buffers need {} values, got {} and {}",
+                3 * n,
+                pos.len(),
+                vel.len()
+            )));
+        }
+        with_sim!(self, s => {
+            for (k, (x, u)) in s.free_surface().enumerate() {
+                pos[3 * k..3 * k + 3].copy_from_slice(x.as_slice());
+                vel[3 * k..3 * k + 3].copy_from_slice(u.as_slice());
+            }
+        });
+        Ok(n)
+    }
+
+    /// Terminate: tell the plugins. Further calls fail with a lifecycle error.
+    pub fn terminate(&mut self) -> Result<(), ComponentError> {
+        self.check_running("terminate")?;
+        self.life = Life::Terminated;
+        self.run_plugins("terminate")
+    }
+
+    /// Whether `terminate` has been called.
+    pub fn is_terminated(&self) -> bool {
+        self.life == Life::Terminated
+    }
+
+    /// The full state as a versioned byte buffer (see `docs/c-api.md`, "State").
+    pub fn save_state(&self) -> Result<Vec<u8>, ComponentError> {
+        if self.life == Life::Terminated {
+            return Err(ComponentError::Lifecycle {
+                call: "save_state",
+                state: "after terminate",
+            });
+        }
+        let fp = state::fingerprint(&self.case);
+        Ok(
+            with_sim!(self, s => state::encode(s.solver.state(), &self.poses, self.outputs.steps, fp)),
+        )
+    }
+
+    /// Restore a buffer from [`Self::save_state`]. A buffer of another format version,
+    /// another case or a corrupted one is rejected and nothing changes.
+    pub fn restore_state(&mut self, buf: &[u8]) -> Result<(), ComponentError> {
+        if self.life == Life::Terminated {
+            return Err(ComponentError::Lifecycle {
+                call: "restore_state",
+                state: "after terminate",
+            });
+        }
+        let fp = state::fingerprint(&self.case);
+        let nb = self.poses.len();
+        let steps = with_sim_mut!(self, s => {
+            let template = s.solver.state();
+            let (st, poses, steps) = state::decode(buf, template, nb, fp)?;
+            s.solver.set_state(st)?;
+            self.poses = poses;
+            steps
+        });
+        self.outputs.steps = steps;
+        self.outputs.report = StepReport::default();
+        self.refresh_outputs();
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,257 @@
+use super::*;
+
+fn case_path(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../cases")
+        .join(name)
+}
+
+fn hydro(extra: &[&str]) -> Component {
+    let mut o: Vec<String> = vec!["tank.split_walls=true".into()];
+    o.extend(extra.iter().map(|s| s.to_string()));
+    let mut c = Component::from_file(&case_path("hydrostatic_2d.toml"), &o).unwrap();
+    c.initialize().unwrap();
+    c
+}
+
+#[test]
+fn hydrostatic_wall_force_is_rho_g_h2_over_2() {
+    let mut c = hydro(&[]);
+    let right = c.body_index("tank.right").unwrap();
+    let bottom = c.body_index("tank.bottom").unwrap();
+    let (mut fx, mut fy, mut n) = (0.0, 0.0, 0);
+    let h = 0.002;
+    for k in 0..50 {
+        c.do_step(c.time(), h).unwrap();
+        if k >= 10 {
+            fx += c.outputs().loads[right].force[0];
+            fy += c.outputs().loads[bottom].force[1];
+            n += 1;
+        }
+    }
+    let (fx, fy) = (fx / n as f64, fy / n as f64);
+    eprintln!("right wall {fx:.2} N/m, floor {fy:.2} N/m");
+    // ρ g H² / 2 per metre of span on the right wall; the floor carries the weight.
+    let exact_wall = 1000.0 * 9.81 * 0.4 * 0.4 / 2.0;
+    let exact_floor = -1000.0 * 9.81 * 0.4 * 0.8;
+    let e1 = (fx - exact_wall) / exact_wall;
+    let e2 = (fy - exact_floor) / exact_floor;
+    assert!(
+        e1.abs() < 0.05,
+        "right wall {fx:.1} N/m vs {exact_wall:.1} ({:.1} %)",
+        100.0 * e1
+    );
+    assert!(
+        e2.abs() < 0.05,
+        "floor {fy:.1} N/m vs {exact_floor:.1} ({:.1} %)",
+        100.0 * e2
+    );
+    // Moment about the wall's foot (0.8, 0): ρ g H³/6, turning the wall outwards (−z).
+    let m = c.outputs().loads[right].moment[2];
+    assert!(m < 0.0, "moment {m}");
+}
+
+const PLATE: &str = r#"
+[[obstacles]]
+name = "plate"
+min = [0.38, 0.2]
+max = [0.42, 0.6]
+movable = true
+"#;
+
+fn with_plate() -> Component {
+    let base = std::fs::read_to_string(case_path("hydrostatic_2d.toml")).unwrap();
+    let text = format!("{base}\n{PLATE}");
+    let mut c = Component::from_toml(&text, &[]).unwrap();
+    c.initialize().unwrap();
+    c
+}
+
+#[test]
+fn pushed_plate_feels_more_force_than_plate_at_rest() {
+    let mut rest = with_plate();
+    let mut pushed = with_plate();
+    let b = pushed.body_index("plate").unwrap();
+    assert!(rest.metadata().bodies[b].movable);
+    let r0 = pushed.body_motions()[b];
+    let mut m = r0;
+    m.velocity = [0.2, 0.0, 0.0];
+    pushed.set_body_motion(b, m).unwrap();
+    let (mut f_rest, mut f_push) = (0.0, 0.0);
+    for _ in 0..20 {
+        rest.do_step(rest.time(), 0.002).unwrap();
+        pushed.do_step(pushed.time(), 0.002).unwrap();
+        f_rest += rest.outputs().loads[b].force[0].abs();
+        f_push += pushed.outputs().loads[b].force[0];
+    }
+    eprintln!("plate: pushed {f_push:.2}, at rest {f_rest:.2} (sums of Fx over 20 steps)");
+    // Moving in +x, the water resists: a force in −x, much larger than the noise at rest.
+    assert!(
+        f_push < 0.0 && -f_push > 3.0 * f_rest,
+        "pushed {f_push:.1}, at rest {f_rest:.1}"
+    );
+    let x = pushed.body_motions()[b].position[0];
+    assert!(
+        (x - (r0.position[0] + 0.2 * 0.04)).abs() < 1e-12,
+        "plate at {x}"
+    );
+    // A fixed body refuses motion.
+    let tank = pushed.body_index("tank").unwrap();
+    assert!(matches!(
+        pushed.set_body_motion(tank, m),
+        Err(ComponentError::NotMovable(_))
+    ));
+}
+
+fn dam(extra: &[&str]) -> Component {
+    let o: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
+    let mut c = Component::from_file(&case_path("dam_break_2d.toml"), &o).unwrap();
+    c.initialize().unwrap();
+    c
+}
+
+#[test]
+fn restored_run_continues_bit_identically() {
+    let mut a = dam(&[]);
+    for _ in 0..3 {
+        a.do_step(a.time(), 0.002).unwrap();
+    }
+    let saved = a.save_state().unwrap();
+    let t_saved = a.time();
+    for _ in 0..3 {
+        a.do_step(a.time(), 0.002).unwrap();
+    }
+    let mut b = dam(&[]);
+    b.restore_state(&saved).unwrap();
+    assert_eq!(b.time(), t_saved);
+    assert_eq!(b.outputs().steps, 3);
+    for _ in 0..3 {
+        b.do_step(b.time(), 0.002).unwrap();
+    }
+    assert_eq!(a.outputs(), b.outputs());
+    assert_eq!(a.save_state().unwrap(), b.save_state().unwrap());
+}
+
+#[test]
+fn foreign_or_damaged_state_is_rejected() {
+    let a = dam(&[]);
+    let saved = a.save_state().unwrap();
+    let mut other = dam(&["particles.d0=0.02"]);
+    let e = other.restore_state(&saved).unwrap_err().to_string();
+    assert!(e.contains("different case"), "{e}");
+    let mut c = dam(&[]);
+    let mut bad = saved.clone();
+    bad[8] = 99; // format version
+    let e = c.restore_state(&bad).unwrap_err().to_string();
+    assert!(e.contains("format 99"), "{e}");
+    let mut bad = saved.clone();
+    let k = bad.len() / 2;
+    bad[k] ^= 0xff;
+    let e = c.restore_state(&bad).unwrap_err().to_string();
+    assert!(e.contains("checksum"), "{e}");
+    let e = c.restore_state(&saved[..10]).unwrap_err().to_string();
+    assert!(e.contains("cannot restore"), "{e}");
+    // A longer run is the same case: only the end time differs.
+    let mut longer = dam(&["time.end=3.0"]);
+    longer.restore_state(&saved).unwrap();
+}
+
+#[test]
+fn lifecycle_and_argument_errors() {
+    let mut c = Component::from_file(&case_path("dam_break_2d.toml"), &[]).unwrap();
+    assert!(matches!(
+        c.do_step(0.0, 0.01),
+        Err(ComponentError::Lifecycle { .. })
+    ));
+    c.initialize().unwrap();
+    for h in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        assert!(matches!(
+            c.do_step(0.0, h),
+            Err(ComponentError::InvalidArgument(_))
+        ));
+    }
+    assert!(matches!(
+        c.do_step(0.5, 0.01),
+        Err(ComponentError::InvalidArgument(_))
+    ));
+    assert!(matches!(
+        c.probe("nope"),
+        Err(ComponentError::UnknownProbe(_))
+    ));
+    c.do_step(0.0, 0.001).unwrap();
+    assert!((c.time() - 0.001).abs() < 1e-15);
+    assert!(c.probe("front").unwrap() > 0.19);
+    let n = c.free_surface_count();
+    assert!(n > 0);
+    let mut pos = vec![0.0; 3 * n];
+    let mut vel = vec![0.0; 3 * n];
+    assert_eq!(c.copy_free_surface(&mut pos, &mut vel).unwrap(), n);
+    assert!(pos.iter().all(|v| v.is_finite()));
+    assert!(c.copy_free_surface(&mut pos[..3], &mut vel).is_err());
+    c.terminate().unwrap();
+    assert!(matches!(
+        c.do_step(c.time(), 0.01),
+        Err(ComponentError::Lifecycle { .. })
+    ));
+    assert!(c.save_state().is_err());
+    assert!(c.terminate().is_err());
+}
+
+struct Panicky {
+    after: u32,
+}
+impl Plugin for Panicky {
+    fn name(&self) -> &str {
+        "panicky"
+    }
+    fn after_step(
+        &mut self,
+        _: &Metadata,
+        _: &Outputs,
+        _: ParticleView<'_>,
+    ) -> Result<(), PluginError> {
+        self.after += 1;
+        if self.after == 2 {
+            panic!("boom");
+        }
+        if self.after == 3 {
+            return Err("refused".into());
+        }
+        Ok(())
+    }
+}
+
+#[test]
+fn failing_plugin_is_named_and_leaves_a_consistent_state() {
+    let mut c = Component::from_file(&case_path("dam_break_2d.toml"), &[]).unwrap();
+    c.add_plugin(Box::new(Panicky { after: 0 })).unwrap();
+    c.initialize().unwrap();
+    c.do_step(0.0, 0.001).unwrap();
+    let e = c.do_step(c.time(), 0.001).unwrap_err().to_string();
+    assert!(e.contains("panicky") && e.contains("boom"), "{e}");
+    let e = c.do_step(c.time(), 0.001).unwrap_err().to_string();
+    assert!(e.contains("panicky") && e.contains("refused"), "{e}");
+    // The solver went on consistently: same as a run without the plugin.
+    let mut d = dam(&[]);
+    for _ in 0..3 {
+        d.do_step(d.time(), 0.001).unwrap();
+    }
+    assert_eq!(c.outputs().probes, d.outputs().probes);
+}
+
+#[test]
+fn solver_failure_rolls_back() {
+    let mut c = dam(&["ppe.max_iterations=3"]);
+    let before = c.save_state().unwrap();
+    let e = c.do_step(0.0, 0.001).unwrap_err();
+    assert!(matches!(e, ComponentError::Solver(_)), "{e}");
+    assert_eq!(c.time(), 0.0);
+    assert_eq!(c.save_state().unwrap(), before);
+}
+
+#[test]
+fn fingerprints_differ_between_cases() {
+    let a = dam(&[]);
+    let b = dam(&["ppe.alpha=0.0"]);
+    assert_ne!(state::fingerprint(a.case()), state::fingerprint(b.case()));
+}

@@ -1,0 +1,125 @@
+//! The output writers of `isph run`, as plugins.
+
+use crate::{Metadata, Outputs, ParticleView, Plugin, PluginError};
+use isph_io::{ProbeCsv, PvdCollection};
+use std::path::PathBuf;
+
+/// Writes `probes.csv` (column `t`, then one per probe) at t = 0 and after every step
+/// that reaches a multiple of the interval (and at the end time).
+pub struct ProbeCsvWriter {
+    path: PathBuf,
+    interval: f64,
+    next: u64,
+    csv: Option<ProbeCsv>,
+}
+
+impl ProbeCsvWriter {
+    /// Write to `path` every `interval` seconds of simulated time.
+    pub fn new(path: PathBuf, interval: f64) -> Self {
+        Self {
+            path,
+            interval,
+            next: 1,
+            csv: None,
+        }
+    }
+}
+
+impl Plugin for ProbeCsvWriter {
+    fn name(&self) -> &str {
+        "probe_csv"
+    }
+    fn initialize(
+        &mut self,
+        meta: &Metadata,
+        out: &Outputs,
+        _: ParticleView<'_>,
+    ) -> Result<(), PluginError> {
+        let names: Vec<&str> = meta.probes.iter().map(|p| p.name.as_str()).collect();
+        let mut csv = ProbeCsv::create(&self.path, &names)?;
+        csv.write_row(out.time, &out.probes)?;
+        self.csv = Some(csv);
+        Ok(())
+    }
+    fn after_step(
+        &mut self,
+        meta: &Metadata,
+        out: &Outputs,
+        _: ParticleView<'_>,
+    ) -> Result<(), PluginError> {
+        let tol = 1e-9 * self.interval;
+        let due =
+            out.time >= self.next as f64 * self.interval - tol || out.time >= meta.end_time - tol;
+        if due {
+            let csv = self.csv.as_mut().ok_or("not initialized")?;
+            csv.write_row(out.time, &out.probes)?;
+            while self.next as f64 * self.interval <= out.time + tol {
+                self.next += 1;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Writes VTK PolyData frames `frames/frame_NNNNN.vtp` and the `frames.pvd` collection
+/// at t = 0 and every `interval` seconds.
+pub struct VtpFrameWriter {
+    dir: PathBuf,
+    interval: f64,
+    next: u64,
+    pvd: Option<PvdCollection>,
+}
+
+impl VtpFrameWriter {
+    /// Write under `dir` every `interval` seconds.
+    pub fn new(dir: PathBuf, interval: f64) -> Self {
+        Self {
+            dir,
+            interval,
+            next: 1,
+            pvd: None,
+        }
+    }
+    fn write(&mut self, k: u64, t: f64, p: ParticleView<'_>) -> Result<(), PluginError> {
+        let name = format!("frames/frame_{k:05}.vtp");
+        let path = self.dir.join(&name);
+        match p {
+            ParticleView::D2(p) => isph_io::write_vtp(&path, p)?,
+            ParticleView::D3(p) => isph_io::write_vtp(&path, p)?,
+        }
+        self.pvd.as_mut().ok_or("not initialized")?.add(t, &name)?;
+        Ok(())
+    }
+}
+
+impl Plugin for VtpFrameWriter {
+    fn name(&self) -> &str {
+        "vtp_frames"
+    }
+    fn initialize(
+        &mut self,
+        _: &Metadata,
+        out: &Outputs,
+        p: ParticleView<'_>,
+    ) -> Result<(), PluginError> {
+        std::fs::create_dir_all(self.dir.join("frames"))?;
+        self.pvd = Some(PvdCollection::new(&self.dir.join("frames.pvd")));
+        self.write(0, out.time, p)
+    }
+    fn after_step(
+        &mut self,
+        _: &Metadata,
+        out: &Outputs,
+        p: ParticleView<'_>,
+    ) -> Result<(), PluginError> {
+        let tol = 1e-9 * self.interval;
+        if out.time >= self.next as f64 * self.interval - tol {
+            let k = self.next;
+            self.write(k, out.time, p)?;
+            while self.next as f64 * self.interval <= out.time + tol {
+                self.next += 1;
+            }
+        }
+        Ok(())
+    }
+}
