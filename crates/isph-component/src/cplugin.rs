@@ -222,16 +222,15 @@ impl Plugin for CPlugin {
         };
         let o = self.c_outputs(out);
         let n = out.loads.len();
+        // Pre-filled with the current poses, so a plugin can integrate from them.
         self.motions.clear();
-        self.motions.resize(
-            n,
-            IsphPluginMotion {
-                position: [0.0; 3],
-                orientation: [1.0, 0.0, 0.0, 0.0],
-                velocity: [0.0; 3],
-                angular_velocity: [0.0; 3],
-            },
-        );
+        self.motions
+            .extend(out.poses.iter().map(|m| IsphPluginMotion {
+                position: m.position,
+                orientation: m.orientation,
+                velocity: m.velocity,
+                angular_velocity: m.angular_velocity,
+            }));
         self.set.clear();
         self.set.resize(n, 0);
         // SAFETY: `o` points into buffers alive for the call; `motions` and `set` hold

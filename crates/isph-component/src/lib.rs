@@ -110,6 +110,8 @@ pub struct Outputs {
     /// Load on each body of its last sub-step, the moment about the body's current
     /// reference point.
     pub loads: Vec<BodyLoad>,
+    /// Pose and velocities of every body at `time` (fixed bodies at rest).
+    pub poses: Vec<RigidMotion>,
     /// Report of the last step.
     pub report: StepReport,
 }
@@ -320,6 +322,7 @@ impl<const D: usize> Inner<D> {
             rep.n_free_surface = r.n_free_surface as u32;
             rep.max_speed = r.max_speed;
         }
+        self.solver.align_time(end);
         // Leave the bodies at their end-of-step pose.
         self.place_bodies(poses, h)?;
         Ok(rep)
@@ -431,6 +434,7 @@ impl Component {
     fn refresh_outputs(&mut self) {
         let mut out = std::mem::take(&mut self.outputs);
         with_sim!(self, s => s.fill_outputs(&mut out, &self.poses));
+        out.poses.clone_from(&self.poses);
         self.outputs = out;
     }
 

@@ -829,6 +829,18 @@ impl<const D: usize> Solver<D> {
         Ok(())
     }
 
+    /// Snap the simulated time to `t` when it differs only by round-off (a relative
+    /// 1e-9), so that a coupling step lands exactly on t + h. Otherwise nothing changes
+    /// and `false` is returned.
+    pub fn align_time(&mut self, t: f64) -> bool {
+        if (t - self.state.time).abs() <= 1e-9 * t.abs().max(1.0) {
+            self.state.time = t;
+            true
+        } else {
+            false
+        }
+    }
+
     /// Number of solid bodies (largest body index + 1).
     pub fn n_bodies(&self) -> usize {
         self.state.loads.len()

@@ -1,0 +1,733 @@
+//! The C ABI of the isph component. The header `include/isph.h` is generated from this
+//! file by cbindgen. Conventions (see docs/c-api.md):
+//!
+//! - every function returns an [`IsphStatus`]; outputs are written only on `ISPH_STATUS_OK`;
+//! - every buffer is a pointer plus a length; a `needed` out-parameter (may be NULL)
+//!   receives the length required, also when the buffer is too short;
+//! - every entry point catches panics and checks its pointers;
+//! - one handle must not be used from two threads at once; different handles may be
+//!   used concurrently from different threads.
+#![allow(clippy::missing_safety_doc)]
+
+use isph_component::{Component, ComponentError, RigidMotion};
+use std::ffi::{c_char, CStr, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::Path;
+
+/// ABI version: bumped on any incompatible change of this header.
+pub const ISPH_ABI_VERSION: u32 = 1;
+/// Library major version.
+pub const ISPH_VERSION_MAJOR: u32 = 0;
+/// Library minor version.
+pub const ISPH_VERSION_MINOR: u32 = 1;
+/// Library patch version.
+pub const ISPH_VERSION_PATCH: u32 = 0;
+
+/// Result of every call. A value, once assigned, keeps its meaning forever; new
+/// values are only appended.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum IsphStatus {
+    /// Success.
+    Ok = 0,
+    /// A required pointer argument was NULL.
+    NullPointer = 1,
+    /// An argument is out of range or not finite (e.g. h <= 0, NaN, wrong t).
+    InvalidArgument = 2,
+    /// The caller's buffer is shorter than needed; see the `needed` out-parameter.
+    BufferTooShort = 3,
+    /// No probe or body of that name or index.
+    UnknownName = 4,
+    /// The case could not be read, parsed or validated.
+    CaseError = 5,
+    /// The solver failed (CG not converged, non-finite state, particle left the
+    /// domain); `isph_do_step` rolled back to its start time.
+    SolverError = 6,
+    /// The call is not allowed now (before initialize, after terminate, or on a
+    /// handle whose creation failed).
+    LifecycleError = 7,
+    /// A plugin failed or panicked.
+    PluginError = 8,
+    /// A saved-state buffer from another version or case, or damaged.
+    StateError = 9,
+    /// A panic inside the library was caught; the handle should be freed.
+    Panic = 10,
+    /// The body is not movable.
+    NotMovable = 11,
+    /// A string argument is not valid UTF-8.
+    InvalidUtf8 = 12,
+}
+
+/// Opaque component handle. Create with `isph_component_new_from_file` or
+/// `isph_component_new_from_toml`, release with `isph_component_free`.
+pub struct IsphComponent {
+    inner: Option<Component>,
+    last_error: CString,
+}
+
+/// What one `isph_do_step` did.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default)]
+pub struct IsphStepReport {
+    /// Solver sub-steps taken.
+    pub substeps: u32,
+    /// Largest CG iteration count of one sub-step.
+    pub cg_iterations_max: u32,
+    /// CG iterations over all sub-steps.
+    pub cg_iterations: u64,
+    /// Largest final relative CG residual.
+    pub cg_residual: f64,
+    /// Free-surface particles after the step.
+    pub n_free_surface: u32,
+    /// Largest fluid speed (m/s).
+    pub max_speed: f64,
+}
+
+/// Hydrodynamic load on a body: force (N; N/m in 2D) and moment about the body's
+/// reference point (N m; N m/m in 2D), x, y, z.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default)]
+pub struct IsphBodyLoad {
+    /// Force components.
+    pub force: [f64; 3],
+    /// Moment components.
+    pub moment: [f64; 3],
+}
+
+/// Prescribed rigid motion of a movable body: pose of its reference point at the start
+/// of the next step, and velocities held over it.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default)]
+pub struct IsphRigidMotion {
+    /// Reference-point position (m).
+    pub position: [f64; 3],
+    /// Orientation, unit quaternion (w, x, y, z), relative to the initial one.
+    pub orientation: [f64; 4],
+    /// Linear velocity (m/s).
+    pub velocity: [f64; 3],
+    /// Angular velocity (rad/s).
+    pub angular_velocity: [f64; 3],
+}
+
+fn status_of(e: &ComponentError) -> IsphStatus {
+    match e {
+        ComponentError::Case(_) => IsphStatus::CaseError,
+        ComponentError::Solver(_) => IsphStatus::SolverError,
+        ComponentError::Lifecycle { .. } => IsphStatus::LifecycleError,
+        ComponentError::InvalidArgument(_) => IsphStatus::InvalidArgument,
+        ComponentError::UnknownProbe(_) | ComponentError::UnknownBody(_) => IsphStatus::UnknownName,
+        ComponentError::NotMovable(_) => IsphStatus::NotMovable,
+        ComponentError::Plugin { .. } => IsphStatus::PluginError,
+        ComponentError::State(_) => IsphStatus::StateError,
+    }
+}
+
+fn set_error(h: &mut IsphComponent, msg: String) {
+    h.last_error = CString::new(msg.replace('\0', " ")).unwrap_or_default();
+}
+
+fn panic_text(p: Box<dyn std::any::Any + Send>) -> String {
+    if let Some(s) = p.downcast_ref::<&str>() {
+        format!("panic: {s}")
+    } else if let Some(s) = p.downcast_ref::<String>() {
+        format!("panic: {s}")
+    } else {
+        "panic".into()
+    }
+}
+
+/// Run `f` on the component of a handle: checks the handle, catches panics, records the
+/// error text.
+unsafe fn with_component(
+    h: *mut IsphComponent,
+    f: impl FnOnce(&mut Component) -> Result<(), (IsphStatus, String)>,
+) -> IsphStatus {
+    if h.is_null() {
+        return IsphStatus::NullPointer;
+    }
+    // SAFETY: a non-null handle comes from isph_component_new_* and is not yet freed
+    // (documented precondition); one thread uses it at a time.
+    let h = unsafe { &mut *h };
+    let r = catch_unwind(AssertUnwindSafe(|| match h.inner.as_mut() {
+        Some(c) => f(c),
+        None => Err((
+            IsphStatus::LifecycleError,
+            "the component was not created (see the creation error)".into(),
+        )),
+    }));
+    match r {
+        Ok(Ok(())) => IsphStatus::Ok,
+        Ok(Err((s, msg))) => {
+            set_error(h, msg);
+            s
+        }
+        Err(p) => {
+            set_error(h, panic_text(p));
+            IsphStatus::Panic
+        }
+    }
+}
+
+fn err(e: ComponentError) -> (IsphStatus, String) {
+    (status_of(&e), e.to_string())
+}
+
+fn null(what: &str) -> (IsphStatus, String) {
+    (IsphStatus::NullPointer, format!("`{what}` is NULL"))
+}
+
+unsafe fn c_str<'a>(p: *const c_char, what: &str) -> Result<&'a str, (IsphStatus, String)> {
+    if p.is_null() {
+        return Err(null(what));
+    }
+    // SAFETY: non-null, NUL-terminated by the documented precondition.
+    unsafe { CStr::from_ptr(p) }
+        .to_str()
+        .map_err(|_| (IsphStatus::InvalidUtf8, format!("`{what}` is not UTF-8")))
+}
+
+/// Copy `src` into a caller buffer of `len` elements; report `needed`.
+unsafe fn copy_out<T: Copy>(
+    src: &[T],
+    buf: *mut T,
+    len: usize,
+    needed: *mut usize,
+) -> Result<(), (IsphStatus, String)> {
+    if !needed.is_null() {
+        // SAFETY: non-null out-parameter supplied by the caller.
+        unsafe { *needed = src.len() };
+    }
+    if src.is_empty() {
+        return Ok(());
+    }
+    if buf.is_null() {
+        return Err(null("buf"));
+    }
+    if len < src.len() {
+        return Err((
+            IsphStatus::BufferTooShort,
+            format!("buffer holds {len}, {} needed", src.len()),
+        ));
+    }
+    // SAFETY: buf is non-null and holds at least src.len() elements (len checked).
+    unsafe { std::ptr::copy_nonoverlapping(src.as_ptr(), buf, src.len()) };
+    Ok(())
+}
+
+/// The ABI version (`ISPH_ABI_VERSION` of the library actually loaded).
+///
+/// @post Returns the ABI version; compare with the header's `ISPH_ABI_VERSION`.
+#[no_mangle]
+pub extern "C" fn isph_abi_version() -> u32 {
+    ISPH_ABI_VERSION
+}
+
+/// The library version.
+///
+/// @param major, minor, patch  out-parameters, each may be NULL.
+/// @post The non-NULL ones receive the version of the loaded library.
+#[no_mangle]
+pub unsafe extern "C" fn isph_version(major: *mut u32, minor: *mut u32, patch: *mut u32) {
+    for (p, v) in [
+        (major, ISPH_VERSION_MAJOR),
+        (minor, ISPH_VERSION_MINOR),
+        (patch, ISPH_VERSION_PATCH),
+    ] {
+        if !p.is_null() {
+            // SAFETY: non-null out-parameter supplied by the caller.
+            unsafe { *p = v };
+        }
+    }
+}
+
+unsafe fn new_with(
+    out: *mut *mut IsphComponent,
+    make: impl FnOnce() -> Result<Component, (IsphStatus, String)>,
+) -> IsphStatus {
+    if out.is_null() {
+        return IsphStatus::NullPointer;
+    }
+    let r = catch_unwind(AssertUnwindSafe(make));
+    let (inner, status, msg) = match r {
+        Ok(Ok(c)) => (Some(c), IsphStatus::Ok, String::new()),
+        Ok(Err((s, m))) => (None, s, m),
+        Err(p) => (None, IsphStatus::Panic, panic_text(p)),
+    };
+    let mut h = Box::new(IsphComponent {
+        inner,
+        last_error: CString::default(),
+    });
+    set_error(&mut h, msg);
+    // SAFETY: out is non-null (checked above).
+    unsafe { *out = Box::into_raw(h) };
+    status
+}
+
+/// Create a component from a case file.
+///
+/// @param path  NUL-terminated UTF-8 path of a case TOML file.
+/// @param out   receives the new handle.
+/// @pre `out` is not NULL.
+/// @post `*out` holds a handle whenever `out` is not NULL, also on failure: then the
+///       handle only answers `isph_last_error` and must still be freed with
+///       `isph_component_free`. Returns ISPH_STATUS_CASE_ERROR for a bad case.
+#[no_mangle]
+pub unsafe extern "C" fn isph_component_new_from_file(
+    path: *const c_char,
+    out: *mut *mut IsphComponent,
+) -> IsphStatus {
+    // SAFETY: forwarded preconditions.
+    unsafe {
+        new_with(out, || {
+            let p = c_str(path, "path")?;
+            Component::from_file(Path::new(p), &[]).map_err(err)
+        })
+    }
+}
+
+/// Create a component from case text (TOML).
+///
+/// @param toml  NUL-terminated UTF-8 case text.
+/// @param out   receives the new handle.
+/// @pre `out` is not NULL.
+/// @post As for `isph_component_new_from_file`.
+#[no_mangle]
+pub unsafe extern "C" fn isph_component_new_from_toml(
+    toml: *const c_char,
+    out: *mut *mut IsphComponent,
+) -> IsphStatus {
+    // SAFETY: forwarded preconditions.
+    unsafe {
+        new_with(out, || {
+            let t = c_str(toml, "toml")?;
+            Component::from_toml(t, &[]).map_err(err)
+        })
+    }
+}
+
+/// Release a handle and everything it owns. NULL is ignored.
+///
+/// @pre `h` is NULL or a handle not yet freed.
+/// @post `h` is invalid.
+#[no_mangle]
+pub unsafe extern "C" fn isph_component_free(h: *mut IsphComponent) {
+    if h.is_null() {
+        return;
+    }
+    // SAFETY: h came from Box::into_raw in new_with and is freed once (precondition).
+    let b = unsafe { Box::from_raw(h) };
+    let _ = catch_unwind(AssertUnwindSafe(move || drop(b)));
+}
+
+/// The text of the last error on this handle, NUL-terminated.
+///
+/// @param buf     receives the text; may be NULL when `len` is 0 (to query `needed`).
+/// @param len     size of `buf` in bytes.
+/// @param needed  receives the size needed including the NUL; may be NULL.
+/// @post On ISPH_STATUS_OK `buf` holds the text ("" when there was no error).
+#[no_mangle]
+pub unsafe extern "C" fn isph_last_error(
+    h: *const IsphComponent,
+    buf: *mut c_char,
+    len: usize,
+    needed: *mut usize,
+) -> IsphStatus {
+    if h.is_null() {
+        return IsphStatus::NullPointer;
+    }
+    // SAFETY: valid handle by precondition; read only.
+    let h = unsafe { &*h };
+    let bytes = h.last_error.as_bytes_with_nul();
+    if !needed.is_null() {
+        // SAFETY: non-null out-parameter.
+        unsafe { *needed = bytes.len() };
+    }
+    if buf.is_null() {
+        return IsphStatus::NullPointer;
+    }
+    if len < bytes.len() {
+        return IsphStatus::BufferTooShort;
+    }
+    // SAFETY: buf holds len >= bytes.len() bytes.
+    unsafe { std::ptr::copy_nonoverlapping(bytes.as_ptr() as *const c_char, buf, bytes.len()) };
+    IsphStatus::Ok
+}
+
+/// Initialize the component (plugins are told); outputs are those of t = 0.
+///
+/// @pre Created successfully, not yet initialized.
+#[no_mangle]
+pub unsafe extern "C" fn isph_initialize(h: *mut IsphComponent) -> IsphStatus {
+    // SAFETY: handle checked inside.
+    unsafe { with_component(h, |c| c.initialize().map_err(err)) }
+}
+
+/// Advance from `t` (the current time) exactly to `t + step`.
+///
+/// @param report  receives the step report; may be NULL.
+/// @pre Initialized, not terminated; `t` equals the current time; `step` > 0, finite.
+/// @post On ISPH_STATUS_OK the outputs are those of `t + step`. On
+///       ISPH_STATUS_SOLVER_ERROR the component is back at `t`.
+#[no_mangle]
+pub unsafe extern "C" fn isph_do_step(
+    h: *mut IsphComponent,
+    t: f64,
+    step: f64,
+    report: *mut IsphStepReport,
+) -> IsphStatus {
+    // SAFETY: handle checked inside; report checked for NULL.
+    unsafe {
+        with_component(h, |c| {
+            let r = c.do_step(t, step).map_err(err)?;
+            if !report.is_null() {
+                *report = IsphStepReport {
+                    substeps: r.substeps,
+                    cg_iterations_max: r.cg_iterations_max,
+                    cg_iterations: r.cg_iterations,
+                    cg_residual: r.cg_residual,
+                    n_free_surface: r.n_free_surface,
+                    max_speed: r.max_speed,
+                };
+            }
+            Ok(())
+        })
+    }
+}
+
+/// Terminate (plugins are told). Every later call except `isph_last_error` and
+/// `isph_component_free` returns ISPH_STATUS_LIFECYCLE_ERROR.
+#[no_mangle]
+pub unsafe extern "C" fn isph_terminate(h: *mut IsphComponent) -> IsphStatus {
+    // SAFETY: handle checked inside.
+    unsafe { with_component(h, |c| c.terminate().map_err(err)) }
+}
+
+fn alive(c: &Component, call: &'static str) -> Result<(), (IsphStatus, String)> {
+    if c.is_terminated() {
+        return Err(err(ComponentError::Lifecycle {
+            call,
+            state: "after terminate",
+        }));
+    }
+    Ok(())
+}
+
+/// The current simulated time (s).
+///
+/// @pre `out` not NULL.
+#[no_mangle]
+pub unsafe extern "C" fn isph_time(h: *mut IsphComponent, out: *mut f64) -> IsphStatus {
+    // SAFETY: handle checked inside; out checked for NULL.
+    unsafe {
+        with_component(h, |c| {
+            alive(c, "isph_time")?;
+            if out.is_null() {
+                return Err(null("out"));
+            }
+            *out = c.time();
+            Ok(())
+        })
+    }
+}
+
+/// Number of probes.
+///
+/// @pre `out` not NULL.
+#[no_mangle]
+pub unsafe extern "C" fn isph_probe_count(h: *mut IsphComponent, out: *mut usize) -> IsphStatus {
+    // SAFETY: handle checked inside; out checked for NULL.
+    unsafe {
+        with_component(h, |c| {
+            alive(c, "isph_probe_count")?;
+            if out.is_null() {
+                return Err(null("out"));
+            }
+            *out = c.metadata().probes.len();
+            Ok(())
+        })
+    }
+}
+
+/// Index of a probe by name.
+///
+/// @pre `name` NUL-terminated, `out` not NULL.
+/// @post ISPH_STATUS_UNKNOWN_NAME when there is no such probe.
+#[no_mangle]
+pub unsafe extern "C" fn isph_probe_index(
+    h: *mut IsphComponent,
+    name: *const c_char,
+    out: *mut usize,
+) -> IsphStatus {
+    // SAFETY: handle checked inside; pointers checked for NULL.
+    unsafe {
+        with_component(h, |c| {
+            alive(c, "isph_probe_index")?;
+            let n = c_str(name, "name")?;
+            if out.is_null() {
+                return Err(null("out"));
+            }
+            *out = c.probe_index(n).map_err(err)?;
+            Ok(())
+        })
+    }
+}
+
+/// Value of probe `index` after the last step (SI units).
+///
+/// @pre `index` < probe count, `out` not NULL.
+#[no_mangle]
+pub unsafe extern "C" fn isph_probe_value(
+    h: *mut IsphComponent,
+    index: usize,
+    out: *mut f64,
+) -> IsphStatus {
+    // SAFETY: handle checked inside; out checked for NULL.
+    unsafe {
+        with_component(h, |c| {
+            alive(c, "isph_probe_value")?;
+            if out.is_null() {
+                return Err(null("out"));
+            }
+            let v = c.outputs().probes.get(index).copied().ok_or_else(|| {
+                (
+                    IsphStatus::UnknownName,
+                    format!("no probe #{index} (there are {})", c.outputs().probes.len()),
+                )
+            })?;
+            *out = v;
+            Ok(())
+        })
+    }
+}
+
+/// All probe values, in case order.
+///
+/// @param buf     receives `count` values; may be NULL when the case has no probe.
+/// @param len     capacity of `buf` (values).
+/// @param needed  receives the probe count; may be NULL.
+/// @post ISPH_STATUS_BUFFER_TOO_SHORT (nothing written) when `len` < count.
+#[no_mangle]
+pub unsafe extern "C" fn isph_probe_values(
+    h: *mut IsphComponent,
+    buf: *mut f64,
+    len: usize,
+    needed: *mut usize,
+) -> IsphStatus {
+    // SAFETY: handle checked inside; buffer checked by copy_out.
+    unsafe {
+        with_component(h, |c| {
+            alive(c, "isph_probe_values")?;
+            copy_out(&c.outputs().probes, buf, len, needed)
+        })
+    }
+}
+
+/// Number of solid bodies (tank walls, obstacles).
+///
+/// @pre `out` not NULL.
+#[no_mangle]
+pub unsafe extern "C" fn isph_body_count(h: *mut IsphComponent, out: *mut usize) -> IsphStatus {
+    // SAFETY: handle checked inside; out checked for NULL.
+    unsafe {
+        with_component(h, |c| {
+            alive(c, "isph_body_count")?;
+            if out.is_null() {
+                return Err(null("out"));
+            }
+            *out = c.metadata().bodies.len();
+            Ok(())
+        })
+    }
+}
+
+/// Index of a body by name (e.g. "tank.right" with `split_walls`).
+///
+/// @pre `name` NUL-terminated, `out` not NULL.
+#[no_mangle]
+pub unsafe extern "C" fn isph_body_index(
+    h: *mut IsphComponent,
+    name: *const c_char,
+    out: *mut usize,
+) -> IsphStatus {
+    // SAFETY: handle checked inside; pointers checked for NULL.
+    unsafe {
+        with_component(h, |c| {
+            alive(c, "isph_body_index")?;
+            let n = c_str(name, "name")?;
+            if out.is_null() {
+                return Err(null("out"));
+            }
+            *out = c.body_index(n).map_err(err)?;
+            Ok(())
+        })
+    }
+}
+
+/// Load on body `index` in the last sub-step.
+///
+/// @pre `index` < body count, `out` not NULL.
+#[no_mangle]
+pub unsafe extern "C" fn isph_body_load(
+    h: *mut IsphComponent,
+    index: usize,
+    out: *mut IsphBodyLoad,
+) -> IsphStatus {
+    // SAFETY: handle checked inside; out checked for NULL.
+    unsafe {
+        with_component(h, |c| {
+            alive(c, "isph_body_load")?;
+            if out.is_null() {
+                return Err(null("out"));
+            }
+            let l = c
+                .outputs()
+                .loads
+                .get(index)
+                .ok_or_else(|| (IsphStatus::UnknownName, format!("no body #{index}")))?;
+            *out = IsphBodyLoad {
+                force: l.force,
+                moment: l.moment,
+            };
+            Ok(())
+        })
+    }
+}
+
+/// Prescribe the rigid motion of movable body `index` for the next step.
+///
+/// @pre `motion` not NULL, finite, unit quaternion; in 2D planar.
+/// @post ISPH_STATUS_NOT_MOVABLE for a body not marked `movable` in the case.
+#[no_mangle]
+pub unsafe extern "C" fn isph_set_body_motion(
+    h: *mut IsphComponent,
+    index: usize,
+    motion: *const IsphRigidMotion,
+) -> IsphStatus {
+    // SAFETY: handle checked inside; motion checked for NULL.
+    unsafe {
+        with_component(h, |c| {
+            alive(c, "isph_set_body_motion")?;
+            if motion.is_null() {
+                return Err(null("motion"));
+            }
+            let m = *motion;
+            c.set_body_motion(
+                index,
+                RigidMotion {
+                    position: m.position,
+                    orientation: m.orientation,
+                    velocity: m.velocity,
+                    angular_velocity: m.angular_velocity,
+                },
+            )
+            .map_err(err)
+        })
+    }
+}
+
+/// Number of free-surface particles now.
+///
+/// @pre `out` not NULL.
+#[no_mangle]
+pub unsafe extern "C" fn isph_free_surface_count(
+    h: *mut IsphComponent,
+    out: *mut usize,
+) -> IsphStatus {
+    // SAFETY: handle checked inside; out checked for NULL.
+    unsafe {
+        with_component(h, |c| {
+            alive(c, "isph_free_surface_count")?;
+            if out.is_null() {
+                return Err(null("out"));
+            }
+            *out = c.free_surface_count();
+            Ok(())
+        })
+    }
+}
+
+/// Free-surface particles: positions (m) and velocities (m/s), 3 values per particle
+/// (z = 0 in 2D).
+///
+/// @param pos, vel  buffers of `len` doubles each.
+/// @param needed    receives 3 × count; may be NULL.
+/// @post ISPH_STATUS_BUFFER_TOO_SHORT (nothing written) when `len` < 3 × count.
+#[no_mangle]
+pub unsafe extern "C" fn isph_free_surface(
+    h: *mut IsphComponent,
+    pos: *mut f64,
+    vel: *mut f64,
+    len: usize,
+    needed: *mut usize,
+) -> IsphStatus {
+    // SAFETY: handle checked inside; buffers checked before use.
+    unsafe {
+        with_component(h, |c| {
+            alive(c, "isph_free_surface")?;
+            let n = 3 * c.free_surface_count();
+            if !needed.is_null() {
+                *needed = n;
+            }
+            if n == 0 {
+                return Ok(());
+            }
+            if pos.is_null() || vel.is_null() {
+                return Err(null("pos/vel"));
+            }
+            if len < n {
+                return Err((
+                    IsphStatus::BufferTooShort,
+                    format!("buffers hold {len}, {n} needed"),
+                ));
+            }
+            // SAFETY: both buffers hold len >= n doubles (precondition, checked size).
+            let p = std::slice::from_raw_parts_mut(pos, n);
+            let v = std::slice::from_raw_parts_mut(vel, n);
+            c.copy_free_surface(p, v).map_err(err)?;
+            Ok(())
+        })
+    }
+}
+
+/// Save the full state into a caller buffer (versioned, tied to the case).
+///
+/// @param buf     receives the bytes; may be NULL to query `needed`.
+/// @param needed  receives the size in bytes; may be NULL.
+/// @post ISPH_STATUS_BUFFER_TOO_SHORT (nothing written) when `len` is too small.
+#[no_mangle]
+pub unsafe extern "C" fn isph_save_state(
+    h: *mut IsphComponent,
+    buf: *mut u8,
+    len: usize,
+    needed: *mut usize,
+) -> IsphStatus {
+    // SAFETY: handle checked inside; buffer checked by copy_out.
+    unsafe {
+        with_component(h, |c| {
+            let s = c.save_state().map_err(err)?;
+            copy_out(&s, buf, len, needed)
+        })
+    }
+}
+
+/// Restore a state saved by `isph_save_state` (same case, same format version).
+///
+/// @pre `buf` holds `len` bytes.
+/// @post ISPH_STATUS_STATE_ERROR (nothing changed) for a foreign or damaged buffer.
+#[no_mangle]
+pub unsafe extern "C" fn isph_restore_state(
+    h: *mut IsphComponent,
+    buf: *const u8,
+    len: usize,
+) -> IsphStatus {
+    // SAFETY: handle checked inside; buf checked for NULL, holds len bytes.
+    unsafe {
+        with_component(h, |c| {
+            if buf.is_null() {
+                return Err(null("buf"));
+            }
+            let s = std::slice::from_raw_parts(buf, len);
+            c.restore_state(s).map_err(err)
+        })
+    }
+}
