@@ -30,6 +30,10 @@ enum Command {
         /// Worker threads (default: all cores). Results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
+        /// Add a C plugin library, run after the case's own [[plugins]] (repeatable):
+        /// NAME=PATH or NAME=PATH,CONFIG (PATH relative to the current directory).
+        #[arg(long = "plugin", value_name = "NAME=PATH[,CONFIG]")]
+        plugins: Vec<String>,
     },
     /// Validate a case and print particle counts and the memory estimate, without running.
     Check {
@@ -64,6 +68,25 @@ fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     b.build().context("cannot start the worker threads")
 }
 
+/// `--plugin NAME=PATH[,CONFIG]` as a case plugin entry with an absolute path.
+fn plugin_flag(flag: &str) -> Result<isph_case::PluginSpec> {
+    let Some((name, rest)) = flag.split_once('=') else {
+        bail!("--plugin `{flag}`: expected NAME=PATH or NAME=PATH,CONFIG");
+    };
+    let (path, config) = rest.split_once(',').unwrap_or((rest, ""));
+    if name.trim().is_empty() || path.trim().is_empty() {
+        bail!("--plugin `{flag}`: NAME and PATH must not be empty");
+    }
+    let path = std::env::current_dir()
+        .context("cannot read the current directory")?
+        .join(path);
+    Ok(isph_case::PluginSpec::C {
+        name: name.to_string(),
+        path: path.display().to_string(),
+        config: config.to_string(),
+    })
+}
+
 fn load(case: &Path, set: &[String]) -> Result<isph_case::LoadedCase> {
     isph_case::load_file(case, set).with_context(|| format!("case {}", case.display()))
 }
@@ -76,8 +99,12 @@ fn main() -> Result<()> {
             out,
             set,
             threads,
+            plugins,
         } => {
-            let loaded = load(&case, &set)?;
+            let mut loaded = load(&case, &set)?;
+            for flag in &plugins {
+                loaded.case.plugins.push(plugin_flag(flag)?);
+            }
             let out = out.unwrap_or_else(|| PathBuf::from("out").join(&loaded.name));
             let pool = pool(threads)?;
             let n_threads = pool.current_num_threads();

@@ -145,3 +145,75 @@ fn failed_run_keeps_probes_and_reports_the_error() {
     let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
     assert!(summary.contains("did not converge"));
 }
+
+/// `isph run` loads a C plugin from the case's [[plugins]] and from --plugin, and a
+/// plugin that fails stops the run with its name while keeping the probes.
+#[test]
+fn run_with_c_plugins() {
+    if Command::new("gcc").arg("--version").output().is_err() {
+        assert!(std::env::var_os("CI").is_none(), "gcc is required under CI");
+        eprintln!("SKIPPED: gcc is not installed");
+        return;
+    }
+    let out = scratch("cli_plugin");
+    let so = out.join("libplate.so");
+    let cc = Command::new("gcc")
+        .args([
+            "-std=c11",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-shared",
+            "-fPIC",
+            "-Iinclude",
+        ])
+        .arg("examples/c_plugin_rigid_body/plate.c")
+        .arg("-o")
+        .arg(&so)
+        .current_dir(repo())
+        .output()
+        .unwrap();
+    assert!(
+        cc.status.success(),
+        "{}",
+        String::from_utf8_lossy(&cc.stderr)
+    );
+    let so_s = so.display().to_string();
+    let path_set = format!("plugins.0.path=\"{so_s}\"");
+    let res = out.join("ok");
+    let st = run(&[
+        "run",
+        "examples/c_plugin_rigid_body/case.toml",
+        "--out",
+        res.to_str().unwrap(),
+        "--set",
+        &path_set,
+        "--set",
+        "time.end=0.02",
+    ]);
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    assert!(res.join("probes.csv").exists());
+    // A second instance from --plugin with a config naming a body that does not exist:
+    // its create() fails, and the run stops naming it.
+    let bad = out.join("bad");
+    let flag = format!("second={so_s},body=nothing mass=1 stiffness=0 damping=0");
+    let st = run(&[
+        "run",
+        "examples/c_plugin_rigid_body/case.toml",
+        "--out",
+        bad.to_str().unwrap(),
+        "--set",
+        &path_set,
+        "--set",
+        "time.end=0.02",
+        "--plugin",
+        &flag,
+    ]);
+    assert!(!st.status.success());
+    let err = String::from_utf8_lossy(&st.stderr);
+    assert!(err.contains("second") && err.contains("create"), "{err}");
+}
