@@ -110,6 +110,7 @@ pub fn run(
         particle_steps_per_second: (n_fluid + n_wall) as f64 * stats.steps as f64 / wall.max(1e-9),
         phase_seconds: [pt.neighbours, pt.assembly, pt.cg, pt.other],
         threads,
+        n_lost: comp.lost_particles(),
         probes: comp
             .metadata()
             .probes

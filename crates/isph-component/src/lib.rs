@@ -462,6 +462,11 @@ impl Component {
     pub fn particle_counts(&self) -> (usize, usize) {
         with_sim!(self, s => (s.solver.particles().n_fluid(), s.solver.particles().n_wall()))
     }
+    /// Fluid particles removed so far because they left the domain (splashes thrown
+    /// out of an open tank).
+    pub fn lost_particles(&self) -> u64 {
+        with_sim!(self, s => s.solver.state().n_lost)
+    }
     /// Read-only view of the particles.
     pub fn particles(&self) -> ParticleView<'_> {
         match &self.sim {

@@ -2,7 +2,7 @@
 //!
 //! Layout (format 1): magic `ISPHSTAT`, u32 format, u64 case fingerprint, u32 dimension,
 //! u64 particle count, u64 body count, f64 time, u64 solver steps, u64 coupling steps,
-//! f64 ν_T max, then per particle: position, velocity (D f64 each), ρ, p, ρ_ref (f64),
+//! f64 ν_T max, u64 lost particles, then per particle: position, velocity (D f64 each), ρ, p, ρ_ref (f64),
 //! kind (u8), body (u16), id (u32), free-surface flag (u8); per body: load (6 f64) and
 //! motion (13 f64); last a u64 FNV-1a checksum of everything before it.
 
@@ -110,6 +110,7 @@ pub(crate) fn encode<const D: usize>(
     w.u64(st.step);
     w.u64(steps);
     w.f64(st.nu_t_max);
+    w.u64(st.n_lost);
     for i in 0..p.len() {
         p.pos[i].iter().for_each(|v| w.f64(*v));
         p.vel[i].iter().for_each(|v| w.f64(*v));
@@ -165,19 +166,25 @@ pub(crate) fn decode<const D: usize>(
     }
     let n = r.u64()? as usize;
     let nb = r.u64()? as usize;
-    if n != template.particles.len() || nb != n_bodies {
-        return bad(format!(
-            "buffer has {n} particles and {nb} bodies, the case {} and {n_bodies}",
-            template.particles.len()
-        ));
+    if nb != n_bodies {
+        return bad(format!("buffer has {nb} bodies, the case {n_bodies}"));
     }
     let mut st = template.clone();
     st.time = r.f64()?;
     st.step = r.u64()?;
     let steps = r.u64()?;
     st.nu_t_max = r.f64()?;
+    st.n_lost = r.u64()?;
+    let total = template.particles.len() as u64 + template.n_lost;
+    if n as u64 + st.n_lost != total {
+        return bad(format!(
+            "buffer has {n} particles and {} lost, the case {total} in all",
+            st.n_lost
+        ));
+    }
     let p = &mut st.particles;
-    for i in 0..n {
+    p.truncate(0);
+    for _ in 0..n {
         let mut x = SVector::<f64, D>::zeros();
         for k in 0..D {
             x[k] = r.f64()?;
@@ -186,19 +193,19 @@ pub(crate) fn decode<const D: usize>(
         for k in 0..D {
             u[k] = r.f64()?;
         }
-        p.pos[i] = x;
-        p.vel[i] = u;
-        p.rho[i] = r.f64()?;
-        p.p[i] = r.f64()?;
-        p.rho_ref[i] = r.f64()?;
-        p.kind[i] = match r.u8()? {
+        p.pos.push(x);
+        p.vel.push(u);
+        p.rho.push(r.f64()?);
+        p.p.push(r.f64()?);
+        p.rho_ref.push(r.f64()?);
+        p.kind.push(match r.u8()? {
             0 => Kind::Fluid,
             1 => Kind::Wall,
             k => return bad(format!("unknown particle kind {k}")),
-        };
-        p.body[i] = r.u16()?;
-        p.id[i] = r.u32()?;
-        p.free_surface[i] = r.u8()? != 0;
+        });
+        p.body.push(r.u16()?);
+        p.id.push(r.u32()?);
+        p.free_surface.push(r.u8()? != 0);
     }
     let mut poses = Vec::with_capacity(nb);
     for b in 0..nb {

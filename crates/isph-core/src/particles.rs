@@ -51,6 +51,18 @@ impl<const D: usize> Particles<D> {
     pub fn is_empty(&self) -> bool {
         self.pos.is_empty()
     }
+    /// Keep only the first `n` particles.
+    pub fn truncate(&mut self, n: usize) {
+        self.pos.truncate(n);
+        self.vel.truncate(n);
+        self.rho.truncate(n);
+        self.p.truncate(n);
+        self.kind.truncate(n);
+        self.body.truncate(n);
+        self.id.truncate(n);
+        self.free_surface.truncate(n);
+        self.rho_ref.truncate(n);
+    }
     /// Append one particle at rest.
     pub fn push(&mut self, pos: SVector<f64, D>, kind: Kind, body: u16) {
         let id = self.pos.len() as u32;

@@ -54,6 +54,8 @@ pub struct State<const D: usize> {
     pub nu_t_max: f64,
     /// Hydrodynamic load on each solid body in the last step, indexed by body.
     pub loads: Vec<BodyLoad>,
+    /// Fluid particles removed so far because they left the domain (splashes).
+    pub n_lost: u64,
 }
 
 /// Hydrodynamic load of the fluid on one solid body (N and N·m; per metre of span in 2D).
@@ -202,6 +204,7 @@ impl<const D: usize> Solver<D> {
                 time: 0.0,
                 step: 0,
                 nu_t_max: 0.0,
+                n_lost: 0,
             },
             grid,
             scratch: Scratch::default(),
@@ -248,9 +251,11 @@ impl<const D: usize> Solver<D> {
         self.scratch.nl.n_pairs()
     }
 
-    /// Replace the state (for restoring a saved run). The particle count must match.
+    /// Replace the state (for restoring a saved run). Its particles plus its lost ones
+    /// must number as many as this run's.
     pub fn set_state(&mut self, state: State<D>) -> Result<(), SolverError> {
-        if state.particles.len() != self.state.particles.len()
+        let total = |s: &State<D>| s.particles.len() as u64 + s.n_lost;
+        if total(&state) != total(&self.state)
             || !state.particles.is_consistent()
             || state.loads.len() != self.state.loads.len()
         {
@@ -339,7 +344,10 @@ impl<const D: usize> Solver<D> {
         let grid = &mut self.grid;
         let n = p.len();
         sc.cells.resize(n, [0; D]);
-        // Cell coordinates; a particle outside the grid is an error.
+        // Cell coordinates. A fluid particle that has left the domain (a splash thrown
+        // out of an open tank) is removed below and counted in `State::n_lost`; a
+        // non-finite position, or a wall particle outside, is an error.
+        const OUT: usize = usize::MAX;
         let bad = sc
             .cells
             .par_iter_mut()
@@ -350,7 +358,11 @@ impl<const D: usize> Solver<D> {
                     *c = cc;
                     None
                 }
-                None => Some(i),
+                None => {
+                    *c = [OUT; D];
+                    let finite = x.iter().all(|v| v.is_finite());
+                    (!finite || p.kind[i] != Kind::Fluid).then_some(i)
+                }
             })
             .min();
         if let Some(i) = bad {
@@ -372,22 +384,28 @@ impl<const D: usize> Solver<D> {
                 }
             });
         }
-        // Stable counting sort by linear cell index.
+        // Stable counting sort by linear cell index; lost particles go to an extra
+        // bucket at the end and are cut off.
         let nc = grid.n_cells();
         sc.cell_id.resize(n, 0);
         for i in 0..n {
-            sc.cell_id[i] = grid.linear(&sc.cells[i]) as u32;
-        }
-        let cs = &mut grid.cell_start;
-        cs.iter_mut().for_each(|v| *v = 0);
-        for &c in &sc.cell_id {
-            cs[c as usize + 1] += 1;
-        }
-        for c in 0..nc {
-            cs[c + 1] += cs[c];
+            sc.cell_id[i] = if sc.cells[i][0] == OUT {
+                nc as u32
+            } else {
+                grid.linear(&sc.cells[i]) as u32
+            };
         }
         sc.cursor.clear();
-        sc.cursor.extend_from_slice(&cs[..nc]);
+        sc.cursor.resize(nc + 2, 0);
+        for &c in &sc.cell_id {
+            sc.cursor[c as usize + 1] += 1;
+        }
+        for c in 0..=nc {
+            sc.cursor[c + 1] += sc.cursor[c];
+        }
+        let cs = &mut grid.cell_start;
+        cs.copy_from_slice(&sc.cursor[..=nc]);
+        let n_live = cs[nc] as usize;
         sc.perm.resize(n, 0);
         for i in 0..n {
             let c = sc.cell_id[i] as usize;
@@ -409,6 +427,12 @@ impl<const D: usize> Solver<D> {
             if sc.nu_t.len() == n {
                 permute(&mut sc.nu_t, &sc.perm, &mut sc.tmp_f);
             }
+        }
+        if n_live < n {
+            st.n_lost += (n - n_live) as u64;
+            p.truncate(n_live);
+            sc.cells.truncate(n_live);
+            sc.nu_t.truncate(n_live);
         }
         sc.nl.build(grid, &p.pos, &sc.cells, &self.kernel);
         Ok(())
@@ -903,32 +927,18 @@ impl<const D: usize> Solver<D> {
             }
             *un = u_star[i] - (dt / rho0) * grad;
         });
-        let domain = self.params.domain;
+        // A fluid particle may leave the domain (it is removed at the next sort); a
+        // non-finite velocity is an error and the step is not committed.
         let bad = (0..n)
             .into_par_iter()
             .filter(|&i| p.kind[i] == Kind::Fluid)
-            .find_first(|&i| {
-                let u = sc.vel_new[i];
-                let x = p.pos[i] + dt * u;
-                !(u.iter().all(|c| c.is_finite()) && domain.contains(&x))
-            });
+            .find_first(|&i| !sc.vel_new[i].iter().all(|c| c.is_finite()));
         if let Some(i) = bad {
-            let u = sc.vel_new[i];
-            let x = p.pos[i] + dt * u;
-            return Err(if !u.iter().all(|c| c.is_finite()) {
-                SolverError::NonFinite {
-                    step: st.step,
-                    time: st.time,
-                    particle: p.id[i],
-                    quantity: "velocity",
-                }
-            } else {
-                SolverError::LeftDomain {
-                    step: st.step,
-                    time: st.time,
-                    particle: p.id[i],
-                    position: pad3(&x),
-                }
+            return Err(SolverError::NonFinite {
+                step: st.step,
+                time: st.time,
+                particle: p.id[i],
+                quantity: "velocity",
             });
         }
         if !st.loads.is_empty() {

@@ -236,6 +236,8 @@ pub struct Summary {
     pub phase_seconds: [f64; 4],
     /// Threads used.
     pub threads: usize,
+    /// Fluid particles removed because they left the domain (splashes).
+    pub n_lost: u64,
     /// Probes, in column order.
     pub probes: Vec<ProbeInfo>,
     /// The error that stopped the run, if any.
