@@ -176,6 +176,16 @@ fn null(what: &str) -> (IsphStatus, String) {
     (IsphStatus::NullPointer, format!("`{what}` is NULL"))
 }
 
+/// Write `v` to a caller's out-parameter, NULL-checked.
+unsafe fn put<T>(out: *mut T, v: T) -> Result<(), (IsphStatus, String)> {
+    if out.is_null() {
+        return Err(null("out"));
+    }
+    // SAFETY: non-null out-parameter supplied by the caller (documented precondition).
+    unsafe { *out = v };
+    Ok(())
+}
+
 unsafe fn c_str<'a>(p: *const c_char, what: &str) -> Result<&'a str, (IsphStatus, String)> {
     if p.is_null() {
         return Err(null(what));
@@ -421,11 +431,7 @@ pub unsafe extern "C" fn isph_time(h: *mut IsphComponent, out: *mut f64) -> Isph
     unsafe {
         with_component(h, |c| {
             alive(c, "isph_time")?;
-            if out.is_null() {
-                return Err(null("out"));
-            }
-            *out = c.time();
-            Ok(())
+            put(out, c.time())
         })
     }
 }
@@ -439,11 +445,7 @@ pub unsafe extern "C" fn isph_probe_count(h: *mut IsphComponent, out: *mut usize
     unsafe {
         with_component(h, |c| {
             alive(c, "isph_probe_count")?;
-            if out.is_null() {
-                return Err(null("out"));
-            }
-            *out = c.metadata().probes.len();
-            Ok(())
+            put(out, c.metadata().probes.len())
         })
     }
 }
@@ -463,11 +465,7 @@ pub unsafe extern "C" fn isph_probe_index(
         with_component(h, |c| {
             alive(c, "isph_probe_index")?;
             let n = c_str(name, "name")?;
-            if out.is_null() {
-                return Err(null("out"));
-            }
-            *out = c.probe_index(n).map_err(err)?;
-            Ok(())
+            put(out, c.probe_index(n).map_err(err)?)
         })
     }
 }
@@ -485,17 +483,13 @@ pub unsafe extern "C" fn isph_probe_value(
     unsafe {
         with_component(h, |c| {
             alive(c, "isph_probe_value")?;
-            if out.is_null() {
-                return Err(null("out"));
-            }
             let v = c.outputs().probes.get(index).copied().ok_or_else(|| {
                 (
                     IsphStatus::UnknownName,
                     format!("no probe #{index} (there are {})", c.outputs().probes.len()),
                 )
             })?;
-            *out = v;
-            Ok(())
+            put(out, v)
         })
     }
 }
@@ -531,11 +525,7 @@ pub unsafe extern "C" fn isph_body_count(h: *mut IsphComponent, out: *mut usize)
     unsafe {
         with_component(h, |c| {
             alive(c, "isph_body_count")?;
-            if out.is_null() {
-                return Err(null("out"));
-            }
-            *out = c.metadata().bodies.len();
-            Ok(())
+            put(out, c.metadata().bodies.len())
         })
     }
 }
@@ -554,11 +544,7 @@ pub unsafe extern "C" fn isph_body_index(
         with_component(h, |c| {
             alive(c, "isph_body_index")?;
             let n = c_str(name, "name")?;
-            if out.is_null() {
-                return Err(null("out"));
-            }
-            *out = c.body_index(n).map_err(err)?;
-            Ok(())
+            put(out, c.body_index(n).map_err(err)?)
         })
     }
 }
@@ -576,19 +562,18 @@ pub unsafe extern "C" fn isph_body_load(
     unsafe {
         with_component(h, |c| {
             alive(c, "isph_body_load")?;
-            if out.is_null() {
-                return Err(null("out"));
-            }
             let l = c
                 .outputs()
                 .loads
                 .get(index)
                 .ok_or_else(|| (IsphStatus::UnknownName, format!("no body #{index}")))?;
-            *out = IsphBodyLoad {
-                force: l.force,
-                moment: l.moment,
-            };
-            Ok(())
+            put(
+                out,
+                IsphBodyLoad {
+                    force: l.force,
+                    moment: l.moment,
+                },
+            )
         })
     }
 }
@@ -637,11 +622,7 @@ pub unsafe extern "C" fn isph_free_surface_count(
     unsafe {
         with_component(h, |c| {
             alive(c, "isph_free_surface_count")?;
-            if out.is_null() {
-                return Err(null("out"));
-            }
-            *out = c.free_surface_count();
-            Ok(())
+            put(out, c.free_surface_count())
         })
     }
 }

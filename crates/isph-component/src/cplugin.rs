@@ -269,23 +269,28 @@ impl Plugin for CPlugin {
         out: &Outputs,
         _: ParticleView<'_>,
     ) -> Result<(), PluginError> {
-        let Some(f) = self.table().after_step else {
-            return Ok(());
-        };
-        let o = self.c_outputs(out);
-        // SAFETY: `o` points into buffers alive for the call.
-        let code = unsafe { f(self.user, &o) };
-        if code != 0 {
-            return Err(self.failure(code));
-        }
-        Ok(())
+        let f = self.table().after_step;
+        self.call_with_outputs(f, out)
     }
     fn terminate(&mut self, _: &Metadata, out: &Outputs) -> Result<(), PluginError> {
-        let Some(f) = self.table().terminate else {
+        let f = self.table().terminate;
+        self.call_with_outputs(f, out)
+    }
+}
+
+type OutputsCallback = unsafe extern "C" fn(*mut c_void, *const IsphPluginOutputs) -> i32;
+
+impl CPlugin {
+    fn call_with_outputs(
+        &mut self,
+        f: Option<OutputsCallback>,
+        out: &Outputs,
+    ) -> Result<(), PluginError> {
+        let Some(f) = f else {
             return Ok(());
         };
         let o = self.c_outputs(out);
-        // SAFETY: `o` points into buffers alive for the call.
+        // SAFETY: `o` points into buffers alive for the call; user data is the plugin's.
         let code = unsafe { f(self.user, &o) };
         if code != 0 {
             return Err(self.failure(code));
