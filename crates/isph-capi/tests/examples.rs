@@ -13,17 +13,31 @@ fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-/// target/<profile>, where cargo put libisph.a and libisph.so next to the test's deps/.
+/// The folder holding libisph.a and libisph.so of this profile. `cargo test` builds
+/// only the rlib, so when the libraries are not next to the test's deps/ (from an
+/// earlier `cargo build`), build them here in a separate target folder (like trybuild;
+/// the outer cargo keeps its own target folder locked). Same sources, compiler and
+/// profile, so the same machine code as the Rust reference of the test.
 fn lib_dir() -> PathBuf {
     let exe = std::env::current_exe().unwrap();
     let dir = exe.parent().unwrap().parent().unwrap().to_path_buf();
-    for lib in ["libisph.a", "libisph.so"] {
-        assert!(
-            dir.join(lib).exists(),
-            "{} missing: build with `cargo build -p isph-capi` in this profile",
-            dir.join(lib).display()
-        );
+    let have = |d: &Path| d.join("libisph.a").exists() && d.join("libisph.so").exists();
+    if have(&dir) {
+        return dir;
     }
+    let target = root().join("target/capi-examples");
+    let release = !cfg!(debug_assertions);
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let mut cmd = Command::new(cargo);
+    cmd.args(["build", "-p", "isph-capi", "--lib", "--target-dir"])
+        .arg(&target)
+        .current_dir(root());
+    if release {
+        cmd.arg("--release");
+    }
+    run_ok(&mut cmd);
+    let dir = target.join(if release { "release" } else { "debug" });
+    assert!(have(&dir), "no libisph.a/.so in {}", dir.display());
     dir
 }
 
