@@ -192,6 +192,20 @@ fn unpad<const D: usize>(x: &Vector3<f64>) -> SVector<f64, D> {
     SVector::<f64, D>::from_fn(|k, _| x[k])
 }
 
+/// Reference-point position and orientation of a rigid motion `tau` seconds on, with
+/// its velocities held: c + v τ and exp(ω τ) q.
+fn advanced_pose(m: &RigidMotion, tau: f64) -> (Vector3<f64>, UnitQuaternion<f64>) {
+    let c = Vector3::from(m.position) + Vector3::from(m.velocity) * tau;
+    let q0 = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+        m.orientation[0],
+        m.orientation[1],
+        m.orientation[2],
+        m.orientation[3],
+    ));
+    let q = UnitQuaternion::from_scaled_axis(Vector3::from(m.angular_velocity) * tau) * q0;
+    (c, q)
+}
+
 fn panic_message(e: Box<dyn std::any::Any + Send>) -> String {
     if let Some(s) = e.downcast_ref::<&str>() {
         (*s).to_string()
@@ -260,14 +274,7 @@ impl<const D: usize> Inner<D> {
             let m = &poses[b];
             let v = Vector3::from(m.velocity);
             let w = Vector3::from(m.angular_velocity);
-            let c = Vector3::from(m.position) + v * tau;
-            let q0 = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
-                m.orientation[0],
-                m.orientation[1],
-                m.orientation[2],
-                m.orientation[3],
-            ));
-            let q = UnitQuaternion::from_scaled_axis(w * tau) * q0;
+            let (c, q) = advanced_pose(m, tau);
             let f = |id: u32| {
                 let k = local
                     .binary_search_by_key(&id, |(i, _)| *i)
@@ -660,16 +667,7 @@ impl Component {
             if !b.movable {
                 continue;
             }
-            let v = Vector3::from(m.velocity);
-            let w = Vector3::from(m.angular_velocity);
-            let c = Vector3::from(m.position) + v * h;
-            let q0 = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
-                m.orientation[0],
-                m.orientation[1],
-                m.orientation[2],
-                m.orientation[3],
-            ));
-            let q = UnitQuaternion::from_scaled_axis(w * h) * q0;
+            let (c, q) = advanced_pose(m, h);
             m.position = c.into();
             m.orientation = [q.w, q.i, q.j, q.k];
         }

@@ -358,7 +358,11 @@ fn report(out: &Path, reference: &Path) -> Result<()> {
         .collect();
     entries.sort();
     for (k, path) in entries.iter().enumerate() {
-        let stem = path.file_stem().unwrap().to_string_lossy().to_string();
+        let stem = path
+            .file_stem()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .to_string();
         let alpha = stem.trim_start_matches("dam_break_alpha_").to_string();
         let (names, rows) = read_csv(path)?;
         let front: Vec<(f64, f64)> = col(&names, &rows, "front")?
