@@ -422,18 +422,28 @@ fn alive(c: &Component, call: &'static str) -> Result<(), (IsphStatus, String)> 
     Ok(())
 }
 
+/// [`with_component`] for the calls that need a component not yet terminated.
+unsafe fn with_live(
+    h: *mut IsphComponent,
+    call: &'static str,
+    f: impl FnOnce(&mut Component) -> Result<(), (IsphStatus, String)>,
+) -> IsphStatus {
+    // SAFETY: forwarded preconditions; the handle is checked inside.
+    unsafe {
+        with_component(h, |c| {
+            alive(c, call)?;
+            f(c)
+        })
+    }
+}
+
 /// The current simulated time (s).
 ///
 /// @pre `out` not NULL.
 #[no_mangle]
 pub unsafe extern "C" fn isph_time(h: *mut IsphComponent, out: *mut f64) -> IsphStatus {
     // SAFETY: handle checked inside; out checked for NULL.
-    unsafe {
-        with_component(h, |c| {
-            alive(c, "isph_time")?;
-            put(out, c.time())
-        })
-    }
+    unsafe { with_live(h, "isph_time", |c| put(out, c.time())) }
 }
 
 /// Number of probes.
@@ -443,8 +453,7 @@ pub unsafe extern "C" fn isph_time(h: *mut IsphComponent, out: *mut f64) -> Isph
 pub unsafe extern "C" fn isph_probe_count(h: *mut IsphComponent, out: *mut usize) -> IsphStatus {
     // SAFETY: handle checked inside; out checked for NULL.
     unsafe {
-        with_component(h, |c| {
-            alive(c, "isph_probe_count")?;
+        with_live(h, "isph_probe_count", |c| {
             put(out, c.metadata().probes.len())
         })
     }
@@ -462,8 +471,7 @@ pub unsafe extern "C" fn isph_probe_index(
 ) -> IsphStatus {
     // SAFETY: handle checked inside; pointers checked for NULL.
     unsafe {
-        with_component(h, |c| {
-            alive(c, "isph_probe_index")?;
+        with_live(h, "isph_probe_index", |c| {
             let n = c_str(name, "name")?;
             put(out, c.probe_index(n).map_err(err)?)
         })
@@ -481,8 +489,7 @@ pub unsafe extern "C" fn isph_probe_value(
 ) -> IsphStatus {
     // SAFETY: handle checked inside; out checked for NULL.
     unsafe {
-        with_component(h, |c| {
-            alive(c, "isph_probe_value")?;
+        with_live(h, "isph_probe_value", |c| {
             let v = c.outputs().probes.get(index).copied().ok_or_else(|| {
                 (
                     IsphStatus::UnknownName,
@@ -509,8 +516,7 @@ pub unsafe extern "C" fn isph_probe_values(
 ) -> IsphStatus {
     // SAFETY: handle checked inside; buffer checked by copy_out.
     unsafe {
-        with_component(h, |c| {
-            alive(c, "isph_probe_values")?;
+        with_live(h, "isph_probe_values", |c| {
             copy_out(&c.outputs().probes, buf, len, needed)
         })
     }
@@ -523,8 +529,7 @@ pub unsafe extern "C" fn isph_probe_values(
 pub unsafe extern "C" fn isph_body_count(h: *mut IsphComponent, out: *mut usize) -> IsphStatus {
     // SAFETY: handle checked inside; out checked for NULL.
     unsafe {
-        with_component(h, |c| {
-            alive(c, "isph_body_count")?;
+        with_live(h, "isph_body_count", |c| {
             put(out, c.metadata().bodies.len())
         })
     }
@@ -541,8 +546,7 @@ pub unsafe extern "C" fn isph_body_index(
 ) -> IsphStatus {
     // SAFETY: handle checked inside; pointers checked for NULL.
     unsafe {
-        with_component(h, |c| {
-            alive(c, "isph_body_index")?;
+        with_live(h, "isph_body_index", |c| {
             let n = c_str(name, "name")?;
             put(out, c.body_index(n).map_err(err)?)
         })
@@ -560,8 +564,7 @@ pub unsafe extern "C" fn isph_body_load(
 ) -> IsphStatus {
     // SAFETY: handle checked inside; out checked for NULL.
     unsafe {
-        with_component(h, |c| {
-            alive(c, "isph_body_load")?;
+        with_live(h, "isph_body_load", |c| {
             let l = c
                 .outputs()
                 .loads
@@ -590,8 +593,7 @@ pub unsafe extern "C" fn isph_set_body_motion(
 ) -> IsphStatus {
     // SAFETY: handle checked inside; motion checked for NULL.
     unsafe {
-        with_component(h, |c| {
-            alive(c, "isph_set_body_motion")?;
+        with_live(h, "isph_set_body_motion", |c| {
             if motion.is_null() {
                 return Err(null("motion"));
             }
@@ -620,8 +622,7 @@ pub unsafe extern "C" fn isph_free_surface_count(
 ) -> IsphStatus {
     // SAFETY: handle checked inside; out checked for NULL.
     unsafe {
-        with_component(h, |c| {
-            alive(c, "isph_free_surface_count")?;
+        with_live(h, "isph_free_surface_count", |c| {
             put(out, c.free_surface_count())
         })
     }
@@ -643,8 +644,7 @@ pub unsafe extern "C" fn isph_free_surface(
 ) -> IsphStatus {
     // SAFETY: handle checked inside; buffers checked before use.
     unsafe {
-        with_component(h, |c| {
-            alive(c, "isph_free_surface")?;
+        with_live(h, "isph_free_surface", |c| {
             let n = 3 * c.free_surface_count();
             if !needed.is_null() {
                 *needed = n;
