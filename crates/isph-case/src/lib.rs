@@ -353,6 +353,22 @@ impl LoadedCase {
             if p.name().trim().is_empty() {
                 return Err(self.invalid(&format!("plugins.{i}.name"), "must not be empty"));
             }
+            if let PluginSpec::Iceoryx2(x) = p {
+                if !(x.timeout.is_finite() && x.timeout > 0.0) {
+                    return Err(self.invalid(
+                        &format!("plugins.{i}.timeout"),
+                        format!("must be positive and finite (s), got {}", x.timeout),
+                    ));
+                }
+                if let Some(pre) = &x.prefix {
+                    if pre.trim().is_empty() || pre.len() > 200 {
+                        return Err(self.invalid(
+                            &format!("plugins.{i}.prefix"),
+                            "must be 1 to 200 characters",
+                        ));
+                    }
+                }
+            }
         }
         let mut pnames: Vec<&str> = vec![];
         for (i, p) in c.probes.iter().enumerate() {

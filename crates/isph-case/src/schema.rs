@@ -162,17 +162,19 @@ pub struct Turbulence {
     pub delta_over_h: f64,
 }
 
-/// Fickian particle shifting (Lind et al. 2012).
+/// Fickian particle shifting (Lind et al. 2012) with the velocity-scaled coefficient of
+/// Skillen et al. (2013).
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ShiftingSettings {
-    /// Coefficient A of the shift δr = −A h² ∇C per step (dimensionless). Default 0.01.
+    /// Coefficient A of the shift δr = −A h |u| Δt ∇C per step (dimensionless; Skillen
+    /// et al. 2013 use 1 to 6). Default 2.
     #[serde(default = "default_shift")]
     pub coefficient: f64,
 }
 
 fn default_shift() -> f64 {
-    0.01
+    2.0
 }
 
 /// Time stepping.
@@ -260,6 +262,57 @@ pub enum PluginSpec {
         #[serde(default)]
         config: String,
     },
+    /// The iceoryx2 shared-memory adapter (crate `isph-iox2`, docs/iceoryx2.md): runs
+    /// in programs built with it (`isph-iox2 run`, or `isph` built with the
+    /// `iceoryx2` feature).
+    Iceoryx2(Iceoryx2Settings),
+}
+
+/// Settings of the iceoryx2 adapter plugin (`[[plugins]] kind = "iceoryx2"`).
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Iceoryx2Settings {
+    /// Name used in messages and errors. Default `iceoryx2`.
+    #[serde(default = "default_iceoryx2_name")]
+    pub name: String,
+    /// Prefix of every service name; absent = `isph/<case name>`.
+    #[serde(default)]
+    pub prefix: Option<String>,
+    /// Co-simulation handshake: before each coupling step, wait for the consumer's
+    /// command marked `last` for that step. Default false (run freely, never block).
+    #[serde(default)]
+    pub lockstep: bool,
+    /// How long lockstep waits for a command before the run stops with an error (s).
+    /// Default 10.
+    #[serde(default = "default_iceoryx2_timeout")]
+    pub timeout: f64,
+    /// Publish the free-surface particles after each coupling step. Default true.
+    #[serde(default = "default_true")]
+    pub free_surface: bool,
+}
+
+impl Default for Iceoryx2Settings {
+    fn default() -> Self {
+        Self {
+            name: default_iceoryx2_name(),
+            prefix: None,
+            lockstep: false,
+            timeout: default_iceoryx2_timeout(),
+            free_surface: true,
+        }
+    }
+}
+
+fn default_iceoryx2_name() -> String {
+    "iceoryx2".into()
+}
+
+fn default_iceoryx2_timeout() -> f64 {
+    10.0
+}
+
+fn default_true() -> bool {
+    true
 }
 
 impl PluginSpec {
@@ -267,6 +320,14 @@ impl PluginSpec {
     pub fn name(&self) -> &str {
         match self {
             PluginSpec::C { name, .. } => name,
+            PluginSpec::Iceoryx2(s) => &s.name,
+        }
+    }
+    /// The plugin's kind, as spelled in the case (`kind = "..."`).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            PluginSpec::C { .. } => "c",
+            PluginSpec::Iceoryx2(_) => "iceoryx2",
         }
     }
 }

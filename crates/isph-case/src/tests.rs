@@ -163,3 +163,29 @@ fn surface_criterion_is_chosen_by_name() {
         .to_string();
     assert!(e.contains("magic") || e.contains("unknown variant"), "{e}");
 }
+
+#[test]
+fn iceoryx2_plugin_entry_is_typed_and_validated() {
+    let ok = format!(
+        "{HYDRO}\n[[plugins]]\nkind = \"iceoryx2\"\nprefix = \"lab/tank\"\nlockstep = true\n"
+    );
+    let c = load_str(&ok, &[]).unwrap();
+    match &c.case.plugins[0] {
+        PluginSpec::Iceoryx2(s) => {
+            assert_eq!(s.prefix.as_deref(), Some("lab/tank"));
+            assert!(s.lockstep && s.free_surface);
+            assert_eq!(s.timeout, 10.0);
+            assert_eq!(s.name, "iceoryx2");
+        }
+        other => panic!("parsed as {other:?}"),
+    }
+    let typo = format!("{HYDRO}\n[[plugins]]\nkind = \"iceoryx2\"\nlock_step = true\n");
+    let e = load_str(&typo, &[]).unwrap_err().to_string();
+    assert!(e.contains("lock_step"), "{e}");
+    let bad = format!("{HYDRO}\n[[plugins]]\nkind = \"iceoryx2\"\ntimeout = -1.0\n");
+    let e = load_str(&bad, &[]).unwrap_err().to_string();
+    assert!(e.contains("plugins.0.timeout"), "{e}");
+    let unknown = format!("{HYDRO}\n[[plugins]]\nkind = \"zenoh\"\n");
+    let e = load_str(&unknown, &[]).unwrap_err().to_string();
+    assert!(e.contains("zenoh"), "{e}");
+}

@@ -30,9 +30,11 @@ enum Command {
         /// Worker threads (default: all cores). Results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
-        /// Add a C plugin library, run after the case's own [[plugins]] (repeatable):
-        /// NAME=PATH or NAME=PATH,CONFIG (PATH relative to the current directory).
-        #[arg(long = "plugin", value_name = "NAME=PATH[,CONFIG]")]
+        /// Add a plugin, run after the case's own [[plugins]] (repeatable): a C plugin
+        /// library as NAME=PATH or NAME=PATH,CONFIG (PATH relative to the current
+        /// directory), or `iceoryx2` for the shared-memory adapter (needs a build with
+        /// `--features iceoryx2`; `isph-iox2 run` always has it).
+        #[arg(long = "plugin", value_name = "iceoryx2|NAME=PATH[,CONFIG]")]
         plugins: Vec<String>,
     },
     /// Validate a case and print particle counts and the memory estimate, without running.
@@ -68,10 +70,14 @@ fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     b.build().context("cannot start the worker threads")
 }
 
-/// `--plugin NAME=PATH[,CONFIG]` as a case plugin entry with an absolute path.
+/// `--plugin NAME=PATH[,CONFIG]` as a case plugin entry with an absolute path;
+/// `--plugin iceoryx2` as the iceoryx2 adapter with its defaults.
 fn plugin_flag(flag: &str) -> Result<isph_case::PluginSpec> {
+    if flag == "iceoryx2" {
+        return Ok(isph_case::PluginSpec::Iceoryx2(Default::default()));
+    }
     let Some((name, rest)) = flag.split_once('=') else {
-        bail!("--plugin `{flag}`: expected NAME=PATH or NAME=PATH,CONFIG");
+        bail!("--plugin `{flag}`: expected iceoryx2, NAME=PATH or NAME=PATH,CONFIG");
     };
     let (path, config) = rest.split_once(',').unwrap_or((rest, ""));
     if name.trim().is_empty() || path.trim().is_empty() {
@@ -85,6 +91,15 @@ fn plugin_flag(flag: &str) -> Result<isph_case::PluginSpec> {
         path: path.display().to_string(),
         config: config.to_string(),
     })
+}
+
+/// The adapter plugin kinds built into this program.
+fn factories() -> Vec<&'static dyn isph_component::PluginFactory> {
+    #[allow(unused_mut)]
+    let mut f: Vec<&'static dyn isph_component::PluginFactory> = Vec::new();
+    #[cfg(feature = "iceoryx2")]
+    f.push(&isph_iox2::Iox2Factory);
+    f
 }
 
 fn load(case: &Path, set: &[String]) -> Result<isph_case::LoadedCase> {
@@ -108,7 +123,9 @@ fn main() -> Result<()> {
             let out = out.unwrap_or_else(|| PathBuf::from("out").join(&loaded.name));
             let pool = pool(threads)?;
             let n_threads = pool.current_num_threads();
-            pool.install(|| run::run(&loaded, case.parent(), &out, n_threads, true))?;
+            pool.install(|| {
+                isph_runner::run(&loaded, case.parent(), &out, n_threads, true, &factories())
+            })?;
             Ok(())
         }
         Command::Check { case, set } => {

@@ -81,9 +81,16 @@ pub struct CPlugin {
 }
 
 impl CPlugin {
-    /// Load the library of a `[[plugins]]` entry, relative paths from `base`.
+    /// Load the library of a `[[plugins]]` entry of kind `c`, relative paths from
+    /// `base`.
     pub fn load(spec: &PluginSpec, base: Option<&Path>) -> Result<Self, ComponentError> {
-        let PluginSpec::C { name, path, config } = spec;
+        let PluginSpec::C { name, path, config } = spec else {
+            return Err(ComponentError::Plugin {
+                name: spec.name().to_string(),
+                phase: "load",
+                message: format!("kind `{}` is not a C plugin", spec.kind()),
+            });
+        };
         let err = |m: String| ComponentError::Plugin {
             name: name.clone(),
             phase: "load",

@@ -22,7 +22,7 @@ pub mod writers;
 pub use cplugin::{CPlugin, ISPH_PLUGIN_ABI_VERSION, ISPH_PLUGIN_ENTRY};
 pub use error::ComponentError;
 pub use isph_core::BodyLoad;
-pub use plugin::{Inputs, ParticleView, Plugin, PluginError};
+pub use plugin::{Inputs, ParticleView, Plugin, PluginError, PluginFactory};
 
 use isph_case::LoadedCase;
 use isph_core::{Kind, Probe, Solver, State};
@@ -105,6 +105,8 @@ pub struct Outputs {
     pub time: f64,
     /// Coupling steps taken.
     pub steps: u64,
+    /// Solver steps taken since t = 0.
+    pub solver_steps: u64,
     /// Probe values in case order, SI units.
     pub probes: Vec<f64>,
     /// Load on each body of its last sub-step, the moment about the body's current
@@ -337,6 +339,7 @@ impl<const D: usize> Inner<D> {
 
     fn fill_outputs(&self, out: &mut Outputs, poses: &[RigidMotion]) {
         out.time = self.solver.time();
+        out.solver_steps = self.solver.state().step;
         out.probes.resize(self.probes.len(), 0.0);
         self.solver.evaluate_probes(&self.probes, &mut out.probes);
         let loads = &self.solver.state().loads;
@@ -391,6 +394,17 @@ impl Component {
 
     /// Create from an already loaded case.
     pub fn from_case(case: LoadedCase, base_dir: Option<PathBuf>) -> Result<Self, ComponentError> {
+        Self::from_case_with(case, base_dir, &[])
+    }
+
+    /// As [`Component::from_case`], with factories for the plugin kinds the component
+    /// does not build itself (adapters such as iceoryx2). A `[[plugins]]` entry of a
+    /// kind no factory makes is an error naming it.
+    pub fn from_case_with(
+        case: LoadedCase,
+        base_dir: Option<PathBuf>,
+        factories: &[&dyn PluginFactory],
+    ) -> Result<Self, ComponentError> {
         let (sim, bodies, probes) = match case.dimension {
             2 => {
                 let (i, b, p) = Inner::<2>::new(&case)?;
@@ -432,8 +446,32 @@ impl Component {
         c.refresh_outputs();
         let specs = c.case.plugins.clone();
         for spec in &specs {
-            let p = CPlugin::load(spec, c.base_dir.as_deref())?;
-            c.plugins.push(Box::new(p));
+            let p: Box<dyn Plugin> = match spec {
+                isph_case::PluginSpec::C { .. } => {
+                    Box::new(CPlugin::load(spec, c.base_dir.as_deref())?)
+                }
+                _ => {
+                    let Some(f) = factories.iter().find(|f| f.kind() == spec.kind()) else {
+                        return Err(ComponentError::Plugin {
+                            name: spec.name().to_string(),
+                            phase: "load",
+                            message: format!(
+                                "plugins of kind `{}` are not built into this program \
+                                 (for iceoryx2: run `isph-iox2 run`, or build `isph` with \
+                                 `--features iceoryx2`)",
+                                spec.kind()
+                            ),
+                        });
+                    };
+                    f.create(spec, &c.meta)
+                        .map_err(|e| ComponentError::Plugin {
+                            name: spec.name().to_string(),
+                            phase: "load",
+                            message: e.to_string(),
+                        })?
+                }
+            };
+            c.plugins.push(p);
         }
         Ok(c)
     }

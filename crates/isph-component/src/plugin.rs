@@ -75,3 +75,16 @@ pub trait Plugin {
         Ok(())
     }
 }
+
+/// Makes the plugins of a `[[plugins]]` kind that the component does not build itself
+/// (the adapters: iceoryx2, ROS 2). Handed to [`crate::Component::from_case_with`].
+pub trait PluginFactory {
+    /// The kind it makes, as spelled in the case (`kind = "iceoryx2"`).
+    fn kind(&self) -> &'static str;
+    /// Make the plugin of one `[[plugins]]` entry of that kind.
+    fn create(
+        &self,
+        spec: &isph_case::PluginSpec,
+        meta: &Metadata,
+    ) -> Result<Box<dyn Plugin>, PluginError>;
+}

@@ -255,3 +255,14 @@ fn fingerprints_differ_between_cases() {
     let b = dam(&["ppe.alpha=0.0"]);
     assert_ne!(state::fingerprint(a.case()), state::fingerprint(b.case()));
 }
+
+#[test]
+fn adapter_kind_without_its_factory_is_a_clear_error() {
+    let text = std::fs::read_to_string(case_path("hydrostatic_2d.toml")).unwrap()
+        + "\n[[plugins]]\nkind = \"iceoryx2\"\n";
+    let e = match Component::from_toml(&text, &["particles.d0=0.04".into()]) {
+        Ok(_) => panic!("an iceoryx2 entry must not load without the adapter"),
+        Err(e) => e.to_string(),
+    };
+    assert!(e.contains("iceoryx2") && e.contains("isph-iox2 run"), "{e}");
+}

@@ -70,11 +70,12 @@ pub struct Smagorinsky {
 }
 
 /// Fickian particle shifting (Xu, Stansby & Laurence 2009; Lind et al. 2012): after
-/// each step a fluid particle moves by δr = −A h² ∇C_i (capped at 0.1 d0), tangential
-/// only next to the free surface, and its velocity is corrected by δr·∇u.
+/// each step a fluid particle moves by δr = −A h |u_i| Δt ∇C_i (Skillen et al. 2013;
+/// capped at 0.1 d0), tangential only in the free-surface region, and its velocity is
+/// corrected by δr·∇u.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Shifting {
-    /// Dimensionless coefficient A of the diffusion length A h² per step.
+    /// Dimensionless coefficient A of the diffusion coefficient A h |u| Δt.
     pub coefficient: f64,
 }
 

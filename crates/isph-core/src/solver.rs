@@ -704,12 +704,16 @@ impl<const D: usize> Solver<D> {
         Ok(res)
     }
 
-    /// Step 10 (optional): Fickian particle shifting, Lind et al. (2012), Eq. (9):
-    /// δr_i = −A h² ∇C_i with ∇C_i = Σ_j V_j ∇_iW_ij over fluid and walls; only the
-    /// tangential part next to the free surface; |δr| ≤ 0.1 d0; u_i += (∇u_i)ᵀ δr_i.
+    /// Step 10 (optional): Fickian particle shifting, Lind et al. (2012), Eq. (9), with
+    /// the velocity-scaled diffusion coefficient of Skillen et al. (2013), Eq. (24):
+    /// δr_i = −D_i ∇C_i, D_i = A h |u_i| Δt, ∇C_i = Σ_j V_j ∇_iW_ij over fluid and walls.
+    /// In the free-surface region (a free-surface particle or one with a free-surface
+    /// neighbour) only the part tangential to the surface is kept (Lind 2012, Eq. (12));
+    /// |δr| ≤ 0.1 d0; the velocity is carried along, u_i += (∇u_i)ᵀ δr_i.
     fn shift(
         params: &Params<D>,
         a: f64,
+        dt: f64,
         nl: &NeighbourList,
         p: &mut Particles<D>,
         du: &mut Vec<SVector<f64, D>>,
@@ -717,7 +721,6 @@ impl<const D: usize> Solver<D> {
     ) {
         let n = p.len();
         let v = params.volume();
-        let dcoef = a * params.h * params.h;
         let cap = 0.1 * params.d0;
         dr.resize(n, SVector::zeros());
         du.resize(n, SVector::zeros());
@@ -731,16 +734,21 @@ impl<const D: usize> Solver<D> {
                 if pp.kind[i] != Kind::Fluid {
                     return;
                 }
+                let row = nl.start[i]..nl.start[i + 1];
+                let near_surface = pp.free_surface[i]
+                    || nl.j[row.clone()]
+                        .iter()
+                        .any(|&j| pp.free_surface[j as usize]);
                 let mut gc = SVector::<f64, D>::zeros();
                 let mut gu = nalgebra::SMatrix::<f64, D, D>::zeros();
-                let near_surface = pp.free_surface[i];
-                for k in nl.start[i]..nl.start[i + 1] {
+                for k in row {
                     let j = nl.j[k] as usize;
                     let x = pp.pos[i] - pp.pos[j];
                     let gw = (v * nl.grad[k]) * x;
                     gc += gw;
                     gu += (pp.vel[j] - pp.vel[i]) * gw.transpose();
                 }
+                let dcoef = a * params.h * pp.vel[i].norm() * dt;
                 let mut d = -dcoef * gc;
                 if near_surface {
                     let gn = gc.norm();
@@ -958,6 +966,7 @@ impl<const D: usize> Solver<D> {
             Self::shift(
                 &self.params,
                 sh.coefficient,
+                dt,
                 nl,
                 p,
                 &mut sc.vel_new,
