@@ -39,6 +39,7 @@ pub struct Consumer {
     q_probes: VecDeque<(StepHeaderV1, Vec<f64>)>,
     q_loads: VecDeque<(StepHeaderV1, Vec<BodyLoadV1>)>,
     q_fs: VecDeque<(StepHeaderV1, Vec<SurfaceParticleV1>)>,
+    cleaned: u64,
 }
 
 /// Retry `f` every 20 ms until it succeeds or `deadline` passes.
@@ -58,8 +59,8 @@ impl Consumer {
     pub fn connect(prefix: &str, free_surface: bool, timeout: Duration) -> Result<Self, Iox2Error> {
         init_logging();
         let names = ServiceNames::new(prefix);
-        let node = new_node(&format!("isph-iox2 consumer {prefix}"))?;
-        node.try_cleanup_dead_nodes();
+        // Nodes of killed processes (an adapter or an earlier consumer) are removed.
+        let (node, cleaned) = new_node(&format!("isph-iox2 consumer {prefix}"))?;
         let deadline = Instant::now() + timeout;
         let sn = |n: &str| -> Result<ServiceName, Iox2Error> {
             n.try_into().map_err(ipc("name the service", n))
@@ -139,7 +140,13 @@ impl Consumer {
             q_probes: VecDeque::new(),
             q_loads: VecDeque::new(),
             q_fs: VecDeque::new(),
+            cleaned,
         })
+    }
+
+    /// Dead nodes this consumer removed when it connected.
+    pub fn cleaned_dead_nodes(&self) -> u64 {
+        self.cleaned
     }
 
     fn pull(&mut self) -> Result<(), Iox2Error> {

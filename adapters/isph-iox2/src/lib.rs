@@ -140,14 +140,32 @@ fn command_service(
         .map_err(ipc("open or create the service", name))
 }
 
-/// A node that does not take over SIGINT/SIGTERM (the program keeps its own handling).
-fn new_node(name: &str) -> Result<Node<Svc>, Iox2Error> {
+/// Nodes of dead processes now registered.
+fn dead_nodes() -> u64 {
+    let mut n = 0;
+    let _ = Node::<Svc>::list(Config::global_config(), |s| {
+        if matches!(s, NodeState::Dead(_)) {
+            n += 1;
+        }
+        CallbackProgression::Continue
+    });
+    n
+}
+
+/// A node that does not take over SIGINT/SIGTERM (the program keeps its own handling),
+/// after removing the nodes of killed processes (iceoryx2 does so when a node is
+/// created; the explicit call covers a configuration that turns that off). Returns the
+/// node and the number of dead nodes removed.
+fn new_node(name: &str) -> Result<(Node<Svc>, u64), Iox2Error> {
     let nn = NodeName::new(name).map_err(ipc("name the node", name))?;
-    NodeBuilder::new()
+    let before = dead_nodes();
+    let node = NodeBuilder::new()
         .name(&nn)
         .signal_handling_mode(SignalHandlingMode::Disabled)
         .create::<Svc>()
-        .map_err(ipc("create the node", name))
+        .map_err(ipc("create the node", name))?;
+    node.try_cleanup_dead_nodes();
+    Ok((node, before.saturating_sub(dead_nodes())))
 }
 
 /// The adapter plugin. See the crate documentation.
@@ -181,10 +199,10 @@ impl Iox2Plugin {
             .clone()
             .unwrap_or_else(|| default_prefix(&meta.case_name));
         let names = ServiceNames::new(&prefix);
-        let node = new_node(&format!("isph-iox2 {prefix}"))?;
-        // A killed adapter or consumer leaves its node and ports behind; remove them so
-        // that the services can be reopened and stale ports do not fill the limits.
-        let cleaned = node.try_cleanup_dead_nodes().cleanups;
+        // A killed adapter or consumer leaves its node and ports behind; they are
+        // removed so that the services can be reopened and stale ports do not fill the
+        // limits.
+        let (node, cleaned) = new_node(&format!("isph-iox2 {prefix}"))?;
         if cleaned > 0 {
             eprintln!("isph-iox2: cleaned up {cleaned} dead node(s) left by killed processes");
         }

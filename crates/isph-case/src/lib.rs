@@ -353,6 +353,16 @@ impl LoadedCase {
             if p.name().trim().is_empty() {
                 return Err(self.invalid(&format!("plugins.{i}.name"), "must not be empty"));
             }
+            if let PluginSpec::Ros2(x) = p {
+                if let Some(ns) = &x.namespace {
+                    if let Err(why) = ros_namespace_ok(ns) {
+                        return Err(self.invalid(&format!("plugins.{i}.namespace"), why));
+                    }
+                }
+                if x.frame_id.trim().is_empty() {
+                    return Err(self.invalid(&format!("plugins.{i}.frame_id"), "must not be empty"));
+                }
+            }
             if let PluginSpec::Iceoryx2(x) = p {
                 if !(x.timeout.is_finite() && x.timeout > 0.0) {
                     return Err(self.invalid(
@@ -418,6 +428,30 @@ impl LoadedCase {
         }
         Ok(())
     }
+}
+
+/// Check an absolute ROS 2 namespace: `/` or `/a/b_c` with segments of letters, digits
+/// and single underscores, not starting with a digit.
+pub fn ros_namespace_ok(ns: &str) -> Result<(), String> {
+    if ns == "/" {
+        return Ok(());
+    }
+    let Some(rest) = ns.strip_prefix('/') else {
+        return Err(format!("`{ns}` must be absolute (start with /)"));
+    };
+    for seg in rest.split('/') {
+        let ok = !seg.is_empty()
+            && !seg.starts_with(|c: char| c.is_ascii_digit())
+            && !seg.contains("__")
+            && seg.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+        if !ok {
+            return Err(format!(
+                "`{ns}` is not a ROS namespace: segment `{seg}` must be letters, digits and \
+                 single underscores, not start with a digit, and not be empty"
+            ));
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

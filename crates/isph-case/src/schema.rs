@@ -266,6 +266,54 @@ pub enum PluginSpec {
     /// in programs built with it (`isph-iox2 run`, or `isph` built with the
     /// `iceoryx2` feature).
     Iceoryx2(Iceoryx2Settings),
+    /// The ROS 2 adapter (crate `isph-ros2`, docs/ros2.md): runs in programs built
+    /// with it (`isph-ros2 run`, or `isph` built with the `ros2` feature).
+    Ros2(Ros2Settings),
+}
+
+/// Settings of the ROS 2 adapter plugin (`[[plugins]] kind = "ros2"`).
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Ros2Settings {
+    /// Name used in messages and errors. Default `ros2`.
+    #[serde(default = "default_ros2_name")]
+    pub name: String,
+    /// ROS namespace of every topic (absolute, e.g. `/isph`); absent = `/isph`.
+    #[serde(default)]
+    pub namespace: Option<String>,
+    /// DDS domain id; absent = the `ROS_DOMAIN_ID` environment variable, else 0.
+    #[serde(default)]
+    pub domain_id: Option<u16>,
+    /// `header.frame_id` of every message. Default `isph_world`.
+    #[serde(default = "default_frame_id")]
+    pub frame_id: String,
+    /// Publish the free-surface particles as a point cloud. Default true.
+    #[serde(default = "default_true")]
+    pub free_surface: bool,
+    /// Publish `/clock` with the simulation time. Default true.
+    #[serde(default = "default_true")]
+    pub clock: bool,
+}
+
+impl Default for Ros2Settings {
+    fn default() -> Self {
+        Self {
+            name: default_ros2_name(),
+            namespace: None,
+            domain_id: None,
+            frame_id: default_frame_id(),
+            free_surface: true,
+            clock: true,
+        }
+    }
+}
+
+fn default_ros2_name() -> String {
+    "ros2".into()
+}
+
+fn default_frame_id() -> String {
+    "isph_world".into()
 }
 
 /// Settings of the iceoryx2 adapter plugin (`[[plugins]] kind = "iceoryx2"`).
@@ -321,6 +369,7 @@ impl PluginSpec {
         match self {
             PluginSpec::C { name, .. } => name,
             PluginSpec::Iceoryx2(s) => &s.name,
+            PluginSpec::Ros2(s) => &s.name,
         }
     }
     /// The plugin's kind, as spelled in the case (`kind = "..."`).
@@ -328,6 +377,7 @@ impl PluginSpec {
         match self {
             PluginSpec::C { .. } => "c",
             PluginSpec::Iceoryx2(_) => "iceoryx2",
+            PluginSpec::Ros2(_) => "ros2",
         }
     }
 }

@@ -217,3 +217,51 @@ fn run_with_c_plugins() {
     let err = String::from_utf8_lossy(&st.stderr);
     assert!(err.contains("second") && err.contains("create"), "{err}");
 }
+
+/// Without the `iceoryx2` feature, asking for the adapter says how to get it, before
+/// anything runs.
+#[cfg(not(feature = "iceoryx2"))]
+#[test]
+fn iceoryx2_plugin_without_the_feature_is_a_clear_error() {
+    let out = scratch("cli_iox2");
+    let o = run(&[
+        "run",
+        "cases/dam_break_2d.toml",
+        "--plugin",
+        "iceoryx2",
+        "--set",
+        "particles.d0=0.04",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("iceoryx2") && err.contains("--features iceoryx2"),
+        "{err}"
+    );
+}
+
+/// With the feature, `isph run --plugin iceoryx2` publishes (under the default prefix
+/// `isph/<case name>`; the case name is made unique here).
+#[cfg(feature = "iceoryx2")]
+#[test]
+fn iceoryx2_plugin_with_the_feature_runs() {
+    let out = scratch("cli_iox2");
+    let name = format!("cli_iox2_{}", std::process::id());
+    let o = run(&[
+        "run",
+        "cases/dam_break_2d.toml",
+        "--plugin",
+        "iceoryx2",
+        "--set",
+        "particles.d0=0.04",
+        "--set",
+        "time.end=0.02",
+        "--set",
+        &format!("name=\"{name}\""),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}

@@ -456,10 +456,15 @@ impl Component {
                             name: spec.name().to_string(),
                             phase: "load",
                             message: format!(
-                                "plugins of kind `{}` are not built into this program \
-                                 (for iceoryx2: run `isph-iox2 run`, or build `isph` with \
-                                 `--features iceoryx2`)",
-                                spec.kind()
+                                "plugins of kind `{k}` are not built into this program \
+                                 (run `isph-{p} run`, or build `isph` with \
+                                 `--features {k}`)",
+                                k = spec.kind(),
+                                p = if spec.kind() == "iceoryx2" {
+                                    "iox2"
+                                } else {
+                                    spec.kind()
+                                }
                             ),
                         });
                     };

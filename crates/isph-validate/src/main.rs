@@ -49,6 +49,24 @@ enum Cmd {
         #[arg(long = "set")]
         set: Vec<String>,
     },
+    /// Plot columns of any CSV with a header line (e.g. a coupling example's output)
+    /// against its first column, into a PNG.
+    Plot {
+        /// The CSV file.
+        csv: PathBuf,
+        /// Columns to plot (comma-separated names).
+        #[arg(long)]
+        columns: String,
+        /// The PNG to write.
+        #[arg(long)]
+        png: PathBuf,
+        /// Title.
+        #[arg(long, default_value = "")]
+        title: String,
+        /// Label of the y axis.
+        #[arg(long, default_value = "")]
+        ylabel: String,
+    },
     /// Draw the plots from the CSV files in --out and print the figures.
     Report {
         /// Folder of ../shared/reference.
@@ -277,6 +295,27 @@ fn main() -> Result<()> {
             println!("{name}: error {error:?}, lost {lost}");
         }
         Cmd::Report { reference } => report(&cli.out, &reference)?,
+        Cmd::Plot {
+            csv,
+            columns,
+            png,
+            title,
+            ylabel,
+        } => {
+            plot::init_font()?;
+            let (names, rows) = read_csv(&csv)?;
+            let mut series = Vec::new();
+            for (k, c) in columns.split(',').enumerate() {
+                series.push(plot::Series {
+                    name: c.to_string(),
+                    points: col(&names, &rows, c)?,
+                    markers: false,
+                    color: plot::PALETTE[k % plot::PALETTE.len()],
+                });
+            }
+            plot::plot(&png, &title, &names[0], &ylabel, &series)?;
+            println!("wrote {}", png.display());
+        }
     }
     Ok(())
 }

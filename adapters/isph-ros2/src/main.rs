@@ -1,0 +1,113 @@
+//! `isph-ros2`: run a case with the ROS 2 adapter plugged in.
+
+use anyhow::{bail, Context, Result};
+use clap::{Parser, Subcommand};
+use isph_case::{PluginSpec, Ros2Settings};
+use std::path::PathBuf;
+
+/// Run an isph case and publish its probes, body wrenches, free surface and clock as
+/// ROS 2 topics after every coupling step (docs/ros2.md).
+#[derive(Parser, Debug)]
+#[command(name = "isph-ros2", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run a case: writes probes.csv, summary.json and frames to --out as `isph run`
+    /// does, and publishes every coupling step.
+    Run {
+        /// The case file (TOML).
+        case: PathBuf,
+        /// ROS namespace of the topics (default: the case's ros2 plugin entry, else
+        /// /isph).
+        #[arg(long)]
+        namespace: Option<String>,
+        /// DDS domain id (default: the case's entry, else ROS_DOMAIN_ID, else 0).
+        #[arg(long)]
+        domain_id: Option<u16>,
+        /// `header.frame_id` of the messages (default isph_world).
+        #[arg(long)]
+        frame_id: Option<String>,
+        /// Coupling step (s): publish this often. Sets `output.probe_interval`.
+        #[arg(long, value_name = "S")]
+        coupling_dt: Option<f64>,
+        /// Output directory (created). Default: out/<case name>.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override a case key by its dotted path (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Worker threads (default: all cores). Results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+}
+
+fn main() -> Result<()> {
+    let Command::Run {
+        case,
+        namespace,
+        domain_id,
+        frame_id,
+        coupling_dt,
+        out,
+        mut set,
+        threads,
+    } = Cli::parse().command;
+    if let Some(dt) = coupling_dt {
+        set.push(format!("output.probe_interval={dt}"));
+    }
+    let mut loaded =
+        isph_case::load_file(&case, &set).with_context(|| format!("case {}", case.display()))?;
+    // The case's own ros2 entry, or a new one; flags override its settings.
+    let i = match loaded
+        .case
+        .plugins
+        .iter()
+        .position(|p| matches!(p, PluginSpec::Ros2(_)))
+    {
+        Some(i) => i,
+        None => {
+            loaded
+                .case
+                .plugins
+                .push(PluginSpec::Ros2(Ros2Settings::default()));
+            loaded.case.plugins.len() - 1
+        }
+    };
+    let PluginSpec::Ros2(s) = &mut loaded.case.plugins[i] else {
+        unreachable!("position() found a ros2 entry");
+    };
+    if let Some(ns) = namespace {
+        isph_case::ros_namespace_ok(&ns).map_err(|why| anyhow::anyhow!("--namespace: {why}"))?;
+        s.namespace = Some(ns);
+    }
+    if let Some(d) = domain_id {
+        if d > 232 {
+            bail!("--domain-id must be 0 to 232, got {d}");
+        }
+        s.domain_id = Some(d);
+    }
+    if let Some(f) = frame_id {
+        if f.trim().is_empty() {
+            bail!("--frame-id must not be empty");
+        }
+        s.frame_id = f;
+    }
+    let out = out.unwrap_or_else(|| PathBuf::from("out").join(&loaded.name));
+    let mut b = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = threads {
+        if n == 0 {
+            bail!("--threads must be at least 1");
+        }
+        b = b.num_threads(n);
+    }
+    let pool = b.build().context("cannot start the worker threads")?;
+    let n = pool.current_num_threads();
+    let factory = isph_ros2::Ros2Factory;
+    pool.install(|| isph_runner::run(&loaded, case.parent(), &out, n, true, &[&factory]))?;
+    Ok(())
+}
