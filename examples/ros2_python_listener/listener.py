@@ -52,6 +52,7 @@ def main():
     ap.add_argument("--domain", type=int, default=0)
     ap.add_argument("--duration", type=float, default=30.0, help="listen this long at most (s)")
     ap.add_argument("--wrenches", type=int, default=0, help="stop after this many wrench messages of the first body")
+    ap.add_argument("--until", type=float, default=None, help="stop after the /clock message of this time (s)")
     ap.add_argument("--cmd-pose", nargs=4, metavar=("BODY", "X", "Y", "Z"))
     ap.add_argument("--quiet", action="store_true")
     a = ap.parse_args()
@@ -99,6 +100,7 @@ def main():
     print(json.dumps({"matched": len(readers)}), flush=True)
 
     counts = {}
+    done = False
     first_body = topics["bodies"][0][0] if topics["bodies"] else None
     last_cmd = 0.0
     while time.monotonic() < deadline:
@@ -125,12 +127,19 @@ def main():
                            "point_step": s.point_step, "first": list(pts[0]) if pts else []}
                 else:
                     rec = {"clock": [s.clock.sec, s.clock.nanosec]}
+                    if a.until is not None and s.clock.sec + 1e-9 * s.clock.nanosec >= a.until - 1e-9:
+                        done = True
                 key = kind + ":" + name
                 counts[key] = counts.get(key, 0) + 1
                 if not a.quiet:
                     print(json.dumps(rec), flush=True)
         if a.wrenches and first_body and counts.get("wrench:" + first_body, 0) >= a.wrenches:
             break
+        if done:
+            # The last step's messages on the other topics may still be in flight
+            # (no order across topics): keep taking for 0.3 s more.
+            deadline = min(deadline, time.monotonic() + 0.3)
+            done = False
         if not got:
             time.sleep(0.005)
     print(json.dumps({"counts": counts}), flush=True)

@@ -3,8 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
-/// `builtin_interfaces/Time`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+/// `builtin_interfaces/Time` (ordered by time: seconds, then nanoseconds).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Default, Serialize, Deserialize)]
 pub struct Time {
     /// Seconds.
     pub sec: i32,

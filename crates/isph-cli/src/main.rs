@@ -32,9 +32,10 @@ enum Command {
         threads: Option<usize>,
         /// Add a plugin, run after the case's own [[plugins]] (repeatable): a C plugin
         /// library as NAME=PATH or NAME=PATH,CONFIG (PATH relative to the current
-        /// directory), or `iceoryx2` for the shared-memory adapter (needs a build with
-        /// `--features iceoryx2`; `isph-iox2 run` always has it).
-        #[arg(long = "plugin", value_name = "iceoryx2|NAME=PATH[,CONFIG]")]
+        /// directory), `iceoryx2` for the shared-memory adapter or `ros2` for the ROS 2
+        /// adapter (each needs a build with `--features iceoryx2` / `ros2`;
+        /// `isph-iox2 run` / `isph-ros2 run` always have theirs).
+        #[arg(long = "plugin", value_name = "iceoryx2|ros2|NAME=PATH[,CONFIG]")]
         plugins: Vec<String>,
     },
     /// Validate a case and print particle counts and the memory estimate, without running.
@@ -76,8 +77,11 @@ fn plugin_flag(flag: &str) -> Result<isph_case::PluginSpec> {
     if flag == "iceoryx2" {
         return Ok(isph_case::PluginSpec::Iceoryx2(Default::default()));
     }
+    if flag == "ros2" {
+        return Ok(isph_case::PluginSpec::Ros2(Default::default()));
+    }
     let Some((name, rest)) = flag.split_once('=') else {
-        bail!("--plugin `{flag}`: expected iceoryx2, NAME=PATH or NAME=PATH,CONFIG");
+        bail!("--plugin `{flag}`: expected iceoryx2, ros2, NAME=PATH or NAME=PATH,CONFIG");
     };
     let (path, config) = rest.split_once(',').unwrap_or((rest, ""));
     if name.trim().is_empty() || path.trim().is_empty() {
@@ -95,11 +99,12 @@ fn plugin_flag(flag: &str) -> Result<isph_case::PluginSpec> {
 
 /// The adapter plugin kinds built into this program.
 fn factories() -> Vec<&'static dyn isph_component::PluginFactory> {
-    #[allow(unused_mut)]
-    let mut f: Vec<&'static dyn isph_component::PluginFactory> = Vec::new();
-    #[cfg(feature = "iceoryx2")]
-    f.push(&isph_iox2::Iox2Factory);
-    f
+    vec![
+        #[cfg(feature = "iceoryx2")]
+        &isph_iox2::Iox2Factory,
+        #[cfg(feature = "ros2")]
+        &isph_ros2::Ros2Factory,
+    ]
 }
 
 fn load(case: &Path, set: &[String]) -> Result<isph_case::LoadedCase> {
