@@ -67,10 +67,16 @@ fn solver_steps_allocate_nothing_after_warm_up() {
     for (case, sets) in [
         ("hydrostatic_2d.toml", &["particles.d0=0.02"][..]),
         ("dam_break_2d.toml", &["particles.d0=0.02"][..]),
+        (
+            "dam_break_2d.toml",
+            &["particles.d0=0.02", "ppe.preconditioner=\"amg\""][..],
+        ),
     ] {
         for threads in [1, 2] {
             let n = allocations_in_steps(case, sets, 50, 50, threads);
-            println!("{case}, {threads} thread(s): {n} allocations in 50 steps after warm-up");
+            println!(
+                "{case} {sets:?}, {threads} thread(s): {n} allocations in 50 steps after warm-up"
+            );
             assert_eq!(n, 0, "{case} with {threads} threads allocates per step");
         }
     }

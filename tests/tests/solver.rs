@@ -31,7 +31,21 @@ fn hydrostatic_pressure_from_the_ppe() {
 /// One thread and two threads give bitwise-identical probes and particles.
 #[test]
 fn deterministic_across_thread_counts() {
-    let (name, overrides) = ("dam_break_2d.toml", &["particles.d0=0.02", "time.dt=2e-4"]);
+    deterministic_with(&["particles.d0=0.02", "time.dt=2e-4"]);
+}
+
+/// The same with the AMG preconditioner.
+#[test]
+fn deterministic_across_thread_counts_with_amg() {
+    deterministic_with(&[
+        "particles.d0=0.02",
+        "time.dt=2e-4",
+        "ppe.preconditioner=\"amg\"",
+    ]);
+}
+
+fn deterministic_with(overrides: &[&str]) {
+    let name = "dam_break_2d.toml";
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -135,4 +149,43 @@ fn three_dimensional_hydrostatic_first_steps() {
         "3D p_bottom {acc:.1} vs {exact:.1} ({:.2} %)",
         100.0 * err
     );
+}
+
+/// The AMG preconditioner reaches the same tolerance as Jacobi: the probes of a short
+/// dam break agree to the CG tolerance's level, with far fewer iterations.
+#[test]
+fn amg_preconditioner_gives_the_jacobi_solution_with_fewer_iterations() {
+    let run = |pc: &str| {
+        let set = format!("ppe.preconditioner=\"{pc}\"");
+        let (mut solver, probes, mut v) =
+            solver2("dam_break_2d.toml", &["particles.d0=0.01", &set]);
+        let mut its = 0;
+        let mut out = vec![];
+        for _ in 0..100 {
+            its += solver.step(f64::INFINITY).unwrap().cg_iterations;
+        }
+        solver.evaluate_probes(&probes, &mut v);
+        out.extend_from_slice(&v);
+        let p_max = solver
+            .particles()
+            .p
+            .iter()
+            .fold(0.0f64, |m, x| m.max(x.abs()));
+        (out, its, solver.particles().p.clone(), p_max)
+    };
+    let (vj, ij, pj, scale) = run("jacobi");
+    let (va, ia, pa, _) = run("amg");
+    let dp = pj
+        .iter()
+        .zip(&pa)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    println!(
+        "100 steps at d0 = 0.01: CG iterations Jacobi {ij}, AMG {ia}; max |Δp| = {dp:.3e} Pa \
+         (max p {scale:.1} Pa); probes {vj:?} vs {va:?}"
+    );
+    assert!(ia * 4 < ij, "AMG {ia} vs Jacobi {ij} iterations");
+    assert!(dp < 1e-5 * scale, "pressures differ by {dp} Pa");
+    for (a, b) in vj.iter().zip(&va) {
+        assert!((a - b).abs() <= 1e-6 * a.abs().max(1.0), "probe {a} vs {b}");
+    }
 }

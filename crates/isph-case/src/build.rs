@@ -272,6 +272,10 @@ impl LoadedCase {
             cg: CgParams {
                 tolerance: c.ppe.tolerance,
                 max_iterations: c.ppe.max_iterations,
+                preconditioner: match c.ppe.preconditioner {
+                    crate::PreconditionerKind::Jacobi => isph_core::Preconditioner::Jacobi,
+                    crate::PreconditionerKind::Amg => isph_core::Preconditioner::Amg,
+                },
             },
             sps: c.turbulence.as_ref().map(|t| Smagorinsky {
                 cs: t.cs,

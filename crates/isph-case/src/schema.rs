@@ -102,6 +102,21 @@ pub struct Ppe {
     /// CG iteration cap (count); reaching it stops the run with an error. Default 10000.
     #[serde(default = "default_max_iter")]
     pub max_iterations: usize,
+    /// CG preconditioner: `"jacobi"` (the paper's, default) or `"amg"` (geometric
+    /// aggregation multigrid, an extension; same tolerance, fewer iterations).
+    #[serde(default)]
+    pub preconditioner: PreconditionerKind,
+}
+
+/// The CG preconditioner, by name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PreconditionerKind {
+    /// Diagonal scaling (Asai 2012, Sec. 3.6).
+    #[default]
+    Jacobi,
+    /// Geometric-aggregation AMG V-cycle.
+    Amg,
 }
 
 impl Default for Ppe {
@@ -110,6 +125,7 @@ impl Default for Ppe {
             alpha: 0.0,
             tolerance: default_tolerance(),
             max_iterations: default_max_iter(),
+            preconditioner: PreconditionerKind::Jacobi,
         }
     }
 }

@@ -14,6 +14,7 @@
 // Loops over the D coordinate axes read like the formulas they implement.
 #![allow(clippy::needless_range_loop)]
 
+pub mod amg;
 pub mod error;
 pub mod kernel;
 pub mod neighbours;
@@ -25,7 +26,9 @@ pub mod solver;
 
 pub use error::SolverError;
 pub use kernel::QuinticSpline;
-pub use params::{Aabb, CgParams, Params, Shifting, Smagorinsky, SurfaceCriterion, TimeStepping};
+pub use params::{
+    Aabb, CgParams, Params, Preconditioner, Shifting, Smagorinsky, SurfaceCriterion, TimeStepping,
+};
 pub use particles::{Kind, Particles, NO_BODY};
 pub use probes::{Probe, ProbeKind};
 pub use solver::{lattice_density, BodyLoad, PhaseTimes, Solver, State, StepReport};

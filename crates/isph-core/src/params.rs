@@ -79,13 +79,25 @@ pub struct Shifting {
     pub coefficient: f64,
 }
 
-/// Jacobi-preconditioned conjugate gradient settings (Asai 2012, Sec. 3.6).
+/// Preconditioner of the PPE's conjugate gradient.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Preconditioner {
+    /// Diagonal scaling (Asai 2012, Sec. 3.6): the paper's choice.
+    #[default]
+    Jacobi,
+    /// Geometric-aggregation AMG V-cycle (`crate::amg`): an extension.
+    Amg,
+}
+
+/// Preconditioned conjugate gradient settings (Asai 2012, Sec. 3.6).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CgParams {
     /// Relative tolerance on ‖r‖₂/‖b‖₂.
     pub tolerance: f64,
     /// Iteration cap; reaching it is an error.
     pub max_iterations: usize,
+    /// Preconditioner.
+    pub preconditioner: Preconditioner,
 }
 
 /// All parameters of a run.

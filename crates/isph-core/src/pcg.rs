@@ -6,6 +6,7 @@
 //! over fixed-size blocks in a fixed order, so the result is bitwise identical for any
 //! number of threads.
 
+use crate::amg::Amg;
 use rayon::prelude::*;
 
 /// Block size of the deterministic reductions.
@@ -66,8 +67,20 @@ fn dot(a: &[f64], b: &[f64], partial: &mut Vec<f64>) -> f64 {
     partial.iter().sum()
 }
 
-/// Solve `A x = b` from the initial guess in `x`. Returns the iteration count and the
-/// relative residual; not converging is reported in the result, not as a panic.
+/// z = M⁻¹ r: Jacobi, or the AMG V-cycle when one is given (already set up for `a`).
+fn precondition(a: &CsrMatrix<'_>, amg: &mut Option<&mut Amg>, r: &[f64], z: &mut [f64]) {
+    match amg {
+        Some(m) => m.apply(a, r, z),
+        None => z
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(i, zi)| *zi = r[i] / a.diag[i]),
+    }
+}
+
+/// Solve `A x = b` from the initial guess in `x`, preconditioned by Jacobi (the paper's
+/// choice, `amg = None`) or by an AMG V-cycle set up for `a`. Returns the iteration count
+/// and the relative residual; not converging is reported in the result, not as a panic.
 pub fn solve(
     a: &CsrMatrix<'_>,
     b: &[f64],
@@ -75,6 +88,7 @@ pub fn solve(
     tol: f64,
     max_iter: usize,
     s: &mut PcgScratch,
+    mut amg: Option<&mut Amg>,
 ) -> PcgResult {
     let n = b.len();
     s.r.resize(n, 0.0);
@@ -93,14 +107,10 @@ pub fn solve(
     // r = b − A x, z = M⁻¹ r, d = z.
     a.apply(x, &mut s.q);
     s.r.par_iter_mut()
-        .zip(s.z.par_iter_mut())
-        .zip(s.d.par_iter_mut())
         .enumerate()
-        .for_each(|(i, ((r, z), d))| {
-            *r = b[i] - s.q[i];
-            *z = *r / a.diag[i];
-            *d = *z;
-        });
+        .for_each(|(i, r)| *r = b[i] - s.q[i]);
+    precondition(a, &mut amg, &s.r, &mut s.z);
+    s.d.copy_from_slice(&s.z);
     let mut rnorm = dot(&s.r, &s.r, &mut s.partial).sqrt();
     if rnorm / bnorm < tol {
         return PcgResult {
@@ -137,9 +147,7 @@ pub fn solve(
                 converged: true,
             };
         }
-        s.z.par_iter_mut().enumerate().for_each(|(i, z)| {
-            *z = s.r[i] / a.diag[i];
-        });
+        precondition(a, &mut amg, &s.r, &mut s.z);
         let rz_new = dot(&s.r, &s.z, &mut s.partial);
         let beta = rz_new / rz;
         rz = rz_new;
@@ -188,7 +196,7 @@ mod tests {
         a.apply(&exact, &mut b);
         let mut x = vec![0.0; n];
         let mut s = PcgScratch::default();
-        let res = solve(&a, &b, &mut x, 1e-12, 1000, &mut s);
+        let res = solve(&a, &b, &mut x, 1e-12, 1000, &mut s, None);
         assert!(res.converged, "{res:?}");
         let err = x
             .iter()
@@ -197,11 +205,11 @@ mod tests {
             .fold(0.0, f64::max);
         assert!(err < 1e-8, "max error {err}");
         // Warm start from the solution converges at once.
-        let res2 = solve(&a, &b, &mut x, 1e-9, 1000, &mut s);
+        let res2 = solve(&a, &b, &mut x, 1e-9, 1000, &mut s, None);
         assert_eq!(res2.iterations, 0);
         // An iteration cap that is too small is reported.
         let mut y = vec![0.0; n];
-        let res3 = solve(&a, &b, &mut y, 1e-12, 3, &mut s);
+        let res3 = solve(&a, &b, &mut y, 1e-12, 3, &mut s, None);
         assert!(!res3.converged);
     }
 }

@@ -109,6 +109,8 @@ struct Scratch<const D: usize> {
     x: Vec<f64>,
     vel_new: Vec<SVector<f64, D>>,
     pcg: PcgScratch,
+    amg: crate::amg::Amg,
+    agg_cell: Vec<Option<[i64; 3]>>,
 }
 
 /// A stabilized-ISPH solver in `D` dimensions: parameters, state and scratch kept apart.
@@ -676,6 +678,25 @@ impl<const D: usize> Solver<D> {
             coef: &sc.coef,
             diag: &sc.diag,
         };
+        let amg = match self.params.cg.preconditioner {
+            crate::Preconditioner::Jacobi => None,
+            crate::Preconditioner::Amg => {
+                // Aggregates: the cells of a 2 d0 grid (crate::amg).
+                let s0 = 2.0 * self.params.d0;
+                sc.agg_cell.clear();
+                sc.agg_cell.extend((0..n).map(|i| {
+                    sc.active[i].then(|| {
+                        let mut c = [0i64; 3];
+                        for (k, ck) in c.iter_mut().enumerate().take(D) {
+                            *ck = (p.pos[i][k] / s0).floor() as i64;
+                        }
+                        c
+                    })
+                }));
+                sc.amg.setup(&a, &sc.agg_cell);
+                Some(&mut sc.amg)
+            }
+        };
         let res = pcg::solve(
             &a,
             &sc.rhs,
@@ -683,6 +704,7 @@ impl<const D: usize> Solver<D> {
             self.params.cg.tolerance,
             self.params.cg.max_iterations,
             &mut sc.pcg,
+            amg,
         );
         if !res.converged {
             return Err(SolverError::CgNotConverged {

@@ -1,0 +1,545 @@
+//! Geometric-aggregation algebraic multigrid, used as a preconditioner of the PPE's CG
+//! (issue 4; an extension of the paper's Jacobi-PCG, chosen with
+//! `ppe.preconditioner = "amg"`).
+//!
+//! Aggregates are the cells of nested grids over the particles (2 d0, 4 d0, …): the
+//! PPE is a particle Laplacian, so geometry gives well-shaped aggregates at no search
+//! cost. The prolongation is piecewise constant and the coarse operators are Galerkin,
+//! A_c = Pᵀ A P. One application is a symmetric V(1,1) cycle with damped-Jacobi
+//! smoothing and a dense Cholesky solve on the coarsest level, so it is an SPD
+//! preconditioner for CG. Setup runs every step (the matrix changes); every loop has
+//! a fixed order, so the result does not depend on the thread count, and all buffers
+//! are kept, so nothing is allocated once they have grown.
+
+use crate::pcg::CsrMatrix;
+use rayon::prelude::*;
+
+/// Damping of the Jacobi smoother.
+const OMEGA: f64 = 0.65;
+/// Stop coarsening at this many unknowns (then a dense Cholesky solve).
+const COARSEST: usize = 400;
+/// At most this many levels below the fine one.
+const MAX_LEVELS: usize = 12;
+
+/// One coarse level: its Galerkin matrix and the map from the finer level.
+#[derive(Debug, Clone, Default)]
+struct Level {
+    n: usize,
+    /// CSR of the off-diagonal entries A_IJ (I ≠ J).
+    start: Vec<usize>,
+    col: Vec<u32>,
+    val: Vec<f64>,
+    diag: Vec<f64>,
+    /// Members (finer-level nodes) of each node: `members[mstart[I]..mstart[I + 1]]`.
+    mstart: Vec<usize>,
+    members: Vec<u32>,
+    /// Grid cell of each node (at this level's cell size).
+    key: Vec<[i64; 3]>,
+    b: Vec<f64>,
+    x: Vec<f64>,
+    r: Vec<f64>,
+}
+
+/// Scratch and hierarchy of the AMG preconditioner.
+#[derive(Debug, Clone, Default)]
+pub struct Amg {
+    /// Levels in use: `levels[..depth]` (buffers beyond are kept for reuse).
+    depth: usize,
+    levels: Vec<Level>,
+    /// Fine node → level-1 node (u32::MAX for rows outside the PPE).
+    fine_parent: Vec<u32>,
+    /// Level ℓ node → level ℓ+1 node, for ℓ ≥ 1 (index ℓ − 1).
+    parents: Vec<Vec<u32>>,
+    order: Vec<([i64; 3], u32)>,
+    marker: Vec<u32>,
+    acc: Vec<f64>,
+    touched: Vec<u32>,
+    chol: Vec<f64>,
+    chol_ok: bool,
+    fine_r: Vec<f64>,
+}
+
+impl Amg {
+    /// Number of levels below the fine one (after [`Amg::setup`]).
+    pub fn n_levels(&self) -> usize {
+        self.depth
+    }
+
+    /// Unknowns per level, fine first.
+    pub fn sizes(&self, n_fine: usize) -> Vec<usize> {
+        std::iter::once(n_fine)
+            .chain(self.levels[..self.depth].iter().map(|l| l.n))
+            .collect()
+    }
+
+    /// Build the hierarchy for `a`. `cell[i]` is the 2 d0 grid cell of row i's particle,
+    /// `None` for rows outside the PPE (identity rows).
+    pub fn setup(&mut self, a: &CsrMatrix<'_>, cell: &[Option<[i64; 3]>]) {
+        let n = a.diag.len();
+        self.fine_parent.clear();
+        self.fine_parent.resize(n, u32::MAX);
+        // Level 1 from the fine rows.
+        self.order.clear();
+        self.order.extend(
+            cell.iter()
+                .enumerate()
+                .filter_map(|(i, c)| c.map(|c| (c, i as u32))),
+        );
+        let mut depth = 0;
+        if self.order.len() > COARSEST {
+            self.order.sort_unstable();
+            if self.levels.is_empty() {
+                self.levels.push(Level::default());
+            }
+            group(&self.order, &mut self.levels[0], &mut self.fine_parent);
+            galerkin_fine(
+                a,
+                &self.fine_parent,
+                &mut self.levels[0],
+                &mut self.marker,
+                &mut self.acc,
+                &mut self.touched,
+            );
+            depth = 1;
+            while depth < MAX_LEVELS && self.levels[depth - 1].n > COARSEST {
+                let (done, rest) = self.levels.split_at_mut(depth);
+                let fine = &done[depth - 1];
+                self.order.clear();
+                self.order.extend(
+                    fine.key
+                        .iter()
+                        .enumerate()
+                        .map(|(i, k)| ([k[0] >> 1, k[1] >> 1, k[2] >> 1], i as u32)),
+                );
+                self.order.sort_unstable();
+                let mut next = if rest.is_empty() {
+                    Level::default()
+                } else {
+                    std::mem::take(&mut rest[0])
+                };
+                if self.parents.len() < depth {
+                    self.parents.push(Vec::new());
+                }
+                let parent = &mut self.parents[depth - 1];
+                parent.clear();
+                parent.resize(fine.n, u32::MAX);
+                group(&self.order, &mut next, parent);
+                if next.n as f64 > 0.9 * fine.n as f64 {
+                    // The grid no longer coarsens (a thin region): stop here (the
+                    // buffers are kept for the next setup).
+                    if rest.is_empty() {
+                        self.levels.push(next);
+                    } else {
+                        rest[0] = next;
+                    }
+                    break;
+                }
+                galerkin_coarse(
+                    fine,
+                    parent,
+                    &mut next,
+                    &mut self.marker,
+                    &mut self.acc,
+                    &mut self.touched,
+                );
+                if rest.is_empty() {
+                    self.levels.push(next);
+                } else {
+                    rest[0] = next;
+                }
+                depth += 1;
+            }
+        }
+        self.depth = depth;
+        // Dense Cholesky of the coarsest operator.
+        self.chol_ok = false;
+        if let Some(l) = self.levels[..depth].last() {
+            let m = l.n;
+            self.chol.clear();
+            self.chol.resize(m * m, 0.0);
+            for i in 0..m {
+                self.chol[i * m + i] = l.diag[i];
+                for k in l.start[i]..l.start[i + 1] {
+                    self.chol[i * m + l.col[k] as usize] = l.val[k];
+                }
+            }
+            self.chol_ok = cholesky(&mut self.chol, m);
+        }
+    }
+
+    /// z = M⁻¹ r: one V(1,1) cycle (Jacobi where there is no hierarchy).
+    pub fn apply(&mut self, a: &CsrMatrix<'_>, r: &[f64], z: &mut [f64]) {
+        let n = r.len();
+        if self.depth == 0 {
+            z.par_iter_mut()
+                .enumerate()
+                .for_each(|(i, zi)| *zi = r[i] / a.diag[i]);
+            return;
+        }
+        // Pre-smoothing from zero: z = ω D⁻¹ r; residual.
+        z.par_iter_mut()
+            .enumerate()
+            .for_each(|(i, zi)| *zi = OMEGA * r[i] / a.diag[i]);
+        self.fine_r.resize(n, 0.0);
+        a.apply(z, &mut self.fine_r);
+        self.fine_r
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(i, q)| *q = r[i] - *q);
+        // Restrict to level 1.
+        {
+            let l = &mut self.levels[0];
+            let fr = &self.fine_r;
+            let (ms, mem) = (&l.mstart, &l.members);
+            l.b.resize(l.n, 0.0);
+            l.b.par_iter_mut().enumerate().for_each(|(c, b)| {
+                *b = mem[ms[c]..ms[c + 1]].iter().map(|&i| fr[i as usize]).sum();
+            });
+        }
+        self.cycle(0);
+        // Prolong and correct; rows outside the PPE are identity rows.
+        let fp = &self.fine_parent;
+        let x1 = &self.levels[0].x;
+        z.par_iter_mut().enumerate().for_each(|(i, zi)| {
+            let p = fp[i];
+            if p != u32::MAX {
+                *zi += x1[p as usize];
+            }
+        });
+        // Post-smoothing.
+        a.apply(z, &mut self.fine_r);
+        let fr = &self.fine_r;
+        z.par_iter_mut()
+            .enumerate()
+            .for_each(|(i, zi)| *zi += OMEGA * (r[i] - fr[i]) / a.diag[i]);
+    }
+
+    /// Solve level `d` (0 = the first coarse level) for its `b` into its `x`.
+    fn cycle(&mut self, d: usize) {
+        let last = d + 1 == self.depth;
+        if last {
+            let l = &mut self.levels[d];
+            l.x.resize(l.n, 0.0);
+            if self.chol_ok {
+                l.x.copy_from_slice(&l.b);
+                cholesky_solve(&self.chol, l.n, &mut l.x);
+            } else {
+                // Singular coarsest operator (no Dirichlet row in reach): Jacobi sweeps.
+                l.x.iter_mut().for_each(|v| *v = 0.0);
+                l.r.resize(l.n, 0.0);
+                for _ in 0..20 {
+                    smooth(l);
+                }
+            }
+            return;
+        }
+        {
+            let l = &mut self.levels[d];
+            l.x.resize(l.n, 0.0);
+            l.r.resize(l.n, 0.0);
+            let (b, diag) = (&l.b, &l.diag);
+            l.x.iter_mut()
+                .enumerate()
+                .for_each(|(i, x)| *x = OMEGA * b[i] / diag[i]);
+            residual(l);
+        }
+        {
+            let (head, tail) = self.levels.split_at_mut(d + 1);
+            let (f, c) = (&head[d], &mut tail[0]);
+            c.b.resize(c.n, 0.0);
+            for (cn, b) in c.b.iter_mut().enumerate() {
+                *b = c.members[c.mstart[cn]..c.mstart[cn + 1]]
+                    .iter()
+                    .map(|&i| f.r[i as usize])
+                    .sum();
+            }
+        }
+        self.cycle(d + 1);
+        let (head, tail) = self.levels.split_at_mut(d + 1);
+        let (f, c) = (&mut head[d], &tail[0]);
+        let parent = &self.parents[d];
+        for (i, x) in f.x.iter_mut().enumerate() {
+            *x += c.x[parent[i] as usize];
+        }
+        residual(f);
+        for i in 0..f.n {
+            f.x[i] += OMEGA * f.r[i] / f.diag[i];
+        }
+    }
+}
+
+/// r = b − A x on a coarse level.
+fn residual(l: &mut Level) {
+    for i in 0..l.n {
+        let mut acc = l.diag[i] * l.x[i];
+        for k in l.start[i]..l.start[i + 1] {
+            acc += l.val[k] * l.x[l.col[k] as usize];
+        }
+        l.r[i] = l.b[i] - acc;
+    }
+}
+
+/// One damped-Jacobi sweep on a coarse level.
+fn smooth(l: &mut Level) {
+    residual(l);
+    for i in 0..l.n {
+        l.x[i] += OMEGA * l.r[i] / l.diag[i];
+    }
+}
+
+/// Group sorted (key, node) pairs into the nodes of `lvl`; write the parent map.
+fn group(order: &[([i64; 3], u32)], lvl: &mut Level, parent: &mut [u32]) {
+    lvl.mstart.clear();
+    lvl.members.clear();
+    lvl.key.clear();
+    let mut last: Option<[i64; 3]> = None;
+    for &(k, i) in order {
+        if last != Some(k) {
+            lvl.mstart.push(lvl.members.len());
+            lvl.key.push(k);
+            last = Some(k);
+        }
+        parent[i as usize] = (lvl.key.len() - 1) as u32;
+        lvl.members.push(i);
+    }
+    lvl.mstart.push(lvl.members.len());
+    lvl.n = lvl.key.len();
+}
+
+/// Accumulate one coarse row from (column, value) contributions.
+fn push_row(
+    lvl: &mut Level,
+    row: usize,
+    marker: &mut [u32],
+    acc: &mut [f64],
+    touched: &mut Vec<u32>,
+) {
+    let mut d = 0.0;
+    for &c in touched.iter() {
+        let v = acc[c as usize];
+        if c as usize == row {
+            d += v;
+        } else {
+            lvl.col.push(c);
+            lvl.val.push(v);
+        }
+        acc[c as usize] = 0.0;
+        marker[c as usize] = u32::MAX;
+    }
+    touched.clear();
+    lvl.diag.push(d);
+    lvl.start.push(lvl.col.len());
+}
+
+fn add(c: u32, v: f64, marker: &mut [u32], acc: &mut [f64], touched: &mut Vec<u32>) {
+    if marker[c as usize] == u32::MAX {
+        marker[c as usize] = 0;
+        touched.push(c);
+    }
+    acc[c as usize] += v;
+}
+
+fn reset(lvl: &mut Level, marker: &mut Vec<u32>, acc: &mut Vec<f64>) {
+    lvl.start.clear();
+    lvl.col.clear();
+    lvl.val.clear();
+    lvl.diag.clear();
+    lvl.start.push(0);
+    marker.clear();
+    marker.resize(lvl.n, u32::MAX);
+    acc.clear();
+    acc.resize(lvl.n, 0.0);
+}
+
+/// Level 1 = Pᵀ A P from the fine matrix (A_ij = −coef, rows outside the PPE dropped).
+fn galerkin_fine(
+    a: &CsrMatrix<'_>,
+    parent: &[u32],
+    lvl: &mut Level,
+    marker: &mut Vec<u32>,
+    acc: &mut Vec<f64>,
+    touched: &mut Vec<u32>,
+) {
+    reset(lvl, marker, acc);
+    for c in 0..lvl.n {
+        for &i in &lvl.members[lvl.mstart[c]..lvl.mstart[c + 1]] {
+            let i = i as usize;
+            add(c as u32, a.diag[i], marker, acc, touched);
+            for k in a.start[i]..a.start[i + 1] {
+                let pj = parent[a.col[k] as usize];
+                if pj != u32::MAX && a.coef[k] != 0.0 {
+                    add(pj, -a.coef[k], marker, acc, touched);
+                }
+            }
+        }
+        push_row(lvl, c, marker, acc, touched);
+    }
+}
+
+/// Level ℓ+1 = Pᵀ A_ℓ P.
+fn galerkin_coarse(
+    fine: &Level,
+    parent: &[u32],
+    lvl: &mut Level,
+    marker: &mut Vec<u32>,
+    acc: &mut Vec<f64>,
+    touched: &mut Vec<u32>,
+) {
+    reset(lvl, marker, acc);
+    for c in 0..lvl.n {
+        for &i in &lvl.members[lvl.mstart[c]..lvl.mstart[c + 1]] {
+            let i = i as usize;
+            add(c as u32, fine.diag[i], marker, acc, touched);
+            for k in fine.start[i]..fine.start[i + 1] {
+                add(
+                    parent[fine.col[k] as usize],
+                    fine.val[k],
+                    marker,
+                    acc,
+                    touched,
+                );
+            }
+        }
+        push_row(lvl, c, marker, acc, touched);
+    }
+}
+
+/// In-place Cholesky (lower triangle) of a dense SPD m×m matrix; false if not SPD.
+fn cholesky(a: &mut [f64], m: usize) -> bool {
+    for j in 0..m {
+        let mut d = a[j * m + j];
+        for k in 0..j {
+            d -= a[j * m + k] * a[j * m + k];
+        }
+        // Not SPD (or NaN): fall back.
+        if d.is_nan() || d <= 0.0 {
+            return false;
+        }
+        let d = d.sqrt();
+        a[j * m + j] = d;
+        for i in j + 1..m {
+            let mut s = a[i * m + j];
+            for k in 0..j {
+                s -= a[i * m + k] * a[j * m + k];
+            }
+            a[i * m + j] = s / d;
+        }
+    }
+    true
+}
+
+/// Solve L Lᵀ x = b in place.
+fn cholesky_solve(l: &[f64], m: usize, x: &mut [f64]) {
+    for i in 0..m {
+        let mut s = x[i];
+        for k in 0..i {
+            s -= l[i * m + k] * x[k];
+        }
+        x[i] = s / l[i * m + i];
+    }
+    for i in (0..m).rev() {
+        let mut s = x[i];
+        for k in i + 1..m {
+            s -= l[k * m + i] * x[k];
+        }
+        x[i] = s / l[i * m + i];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pcg::{solve, PcgScratch};
+
+    type Problem = (
+        Vec<usize>,
+        Vec<u32>,
+        Vec<f64>,
+        Vec<f64>,
+        Vec<Option<[i64; 3]>>,
+    );
+
+    /// A 2D five-point Poisson problem on an n×n grid with Dirichlet boundary rows,
+    /// stored like the PPE (identity rows for the boundary, zero couplings to them).
+    fn poisson(n: usize) -> Problem {
+        let id = |i: usize, j: usize| i * n + j;
+        let boundary = |i: usize, j: usize| i == 0 || j == 0 || i + 1 == n || j + 1 == n;
+        let (mut start, mut col, mut coef, mut diag, mut cell) =
+            (vec![0], vec![], vec![], vec![], vec![]);
+        for i in 0..n {
+            for j in 0..n {
+                if boundary(i, j) {
+                    diag.push(1.0);
+                    cell.push(None);
+                } else {
+                    diag.push(4.0);
+                    // 2 d0 cells: two grid points per cell side.
+                    cell.push(Some([(i / 2) as i64, (j / 2) as i64, 0]));
+                    for (a, b) in [(i - 1, j), (i + 1, j), (i, j - 1), (i, j + 1)] {
+                        col.push(id(a, b) as u32);
+                        coef.push(if boundary(a, b) { 0.0 } else { 1.0 });
+                    }
+                }
+                start.push(col.len());
+            }
+        }
+        (start, col, coef, diag, cell)
+    }
+
+    #[test]
+    fn amg_pcg_solves_poisson_in_few_iterations_and_matches_jacobi() {
+        let n = 130;
+        let (start, col, coef, diag, cell) = poisson(n);
+        let a = CsrMatrix {
+            start: &start,
+            col: &col,
+            coef: &coef,
+            diag: &diag,
+        };
+        let b: Vec<f64> = (0..n * n)
+            .map(|k| {
+                if cell[k].is_some() {
+                    ((k * 7919) % 13) as f64 - 6.0
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let mut s = PcgScratch::default();
+        let mut xj = vec![0.0; n * n];
+        let rj = solve(&a, &b, &mut xj, 1e-9, 10_000, &mut s, None);
+        let mut amg = Amg::default();
+        amg.setup(&a, &cell);
+        assert!(amg.n_levels() >= 2, "sizes {:?}", amg.sizes(n * n));
+        let mut xa = vec![0.0; n * n];
+        let ra = solve(&a, &b, &mut xa, 1e-9, 10_000, &mut s, Some(&mut amg));
+        assert!(rj.converged && ra.converged);
+        println!(
+            "Poisson {n}×{n}: Jacobi-PCG {} iterations, AMG-PCG {} (levels {:?})",
+            rj.iterations,
+            ra.iterations,
+            amg.sizes(n * n)
+        );
+        assert!(
+            ra.iterations * 5 < rj.iterations,
+            "AMG {} vs Jacobi {}",
+            ra.iterations,
+            rj.iterations
+        );
+        let scale = xj.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let diff = xj
+            .iter()
+            .zip(&xa)
+            .fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
+        assert!(
+            diff < 1e-6 * scale,
+            "solutions differ by {diff} (scale {scale})"
+        );
+        // Set up again on the same matrix (buffers reused): the same iterations.
+        amg.setup(&a, &cell);
+        let mut xb = vec![0.0; n * n];
+        let rb = solve(&a, &b, &mut xb, 1e-9, 10_000, &mut s, Some(&mut amg));
+        assert_eq!(rb.iterations, ra.iterations);
+        assert_eq!(xb, xa);
+    }
+}
