@@ -53,6 +53,94 @@ fn one<const D: usize>(label: &str, case: &isph_case::LoadedCase, steps: u64) ->
     Ok(())
 }
 
+/// Memory-copy bandwidth (bytes/s, read + write) of a 256 MiB buffer, best of 5.
+fn memcpy_bandwidth() -> f64 {
+    let n = 32 << 20; // f64s: 256 MiB
+    let src = vec![1.0f64; n];
+    let mut dst = vec![0.0f64; n];
+    let mut best = f64::INFINITY;
+    for _ in 0..5 {
+        let t = Instant::now();
+        // The same parallel split as the solver's kernels.
+        use rayon::prelude::*;
+        dst.par_chunks_mut(1 << 16)
+            .zip(src.par_chunks(1 << 16))
+            .for_each(|(d, s)| d.copy_from_slice(s));
+        std::hint::black_box(&dst);
+        best = best.min(t.elapsed().as_secs_f64());
+    }
+    2.0 * 8.0 * n as f64 / best
+}
+
+/// The standard case (cases/bench_dam_break_2d.toml): wall time per simulated second
+/// for each configuration over the same first `steps` steps, as ratios in one run, the
+/// phase split, CG iterations, and the SpMV bandwidth against memcpy.
+pub fn standard(cases: &Path, steps: u64, threads: usize) -> Result<()> {
+    let case = cases.join("bench_dam_break_2d.toml");
+    println!(
+        "isph bench --standard: {} , {steps} steps from t = 0, {threads} threads",
+        case.display()
+    );
+    let bw = memcpy_bandwidth();
+    println!(
+        "memcpy bandwidth            {:.2} GB/s (read + write)",
+        bw / 1e9
+    );
+    let configs: [(&str, &[&str]); 2] = [
+        ("baseline: Jacobi-PCG, dt 1e-4", &[]),
+        ("AMG-PCG, dt 1e-4", &["ppe.preconditioner=\"amg\""]),
+    ];
+    let mut base = None;
+    for (label, set) in configs {
+        let ov: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+        let lc = isph_case::load_file(&case, &ov).with_context(|| case.display().to_string())?;
+        let setup = lc.build::<2>()?;
+        let n = setup.particles.len();
+        let mut solver = Solver::new(setup.params.clone(), setup.particles)?;
+        let (mut cg, mut sim) = (0usize, 0.0);
+        let t0 = solver.phase_times();
+        let started = Instant::now();
+        for _ in 0..steps {
+            let r = solver.step(f64::INFINITY)?;
+            cg += r.cg_iterations;
+            sim += r.dt;
+        }
+        let wall = started.elapsed().as_secs_f64();
+        let t1 = solver.phase_times();
+        let ph = [
+            t1.neighbours - t0.neighbours,
+            t1.assembly - t0.assembly,
+            t1.cg - t0.cg,
+            t1.other - t0.other,
+        ];
+        let tot: f64 = ph.iter().sum::<f64>().max(1e-12);
+        let per_sim_s = wall / sim;
+        let ratio = base.map(|b: f64| b / per_sim_s).unwrap_or(1.0);
+        base.get_or_insert(per_sim_s);
+        let (spmv, bytes) = solver.spmv_benchmark(50);
+        println!(
+            "{label:<30} N = {n}  {per_sim_s:>8.0} s wall per simulated s (×{ratio:.2} vs baseline)  \
+             {:.3e} particle-steps/s  CG {:.1} it/step  split: neighbours {:.1}% assembly {:.1}% \
+             cg {:.1}% other {:.1}%  SpMV {:.2} GB/s = {:.0}% of memcpy",
+            n as f64 * steps as f64 / wall,
+            cg as f64 / steps as f64,
+            100.0 * ph[0] / tot,
+            100.0 * ph[1] / tot,
+            100.0 * ph[2] / tot,
+            100.0 * ph[3] / tot,
+            bytes / spmv / 1e9,
+            100.0 * bytes / spmv / bw,
+        );
+    }
+    println!(
+        "peak RSS {}",
+        peak_rss_mib()
+            .map(|m| format!("{m:.0} MiB"))
+            .unwrap_or_else(|| "n/a".into())
+    );
+    Ok(())
+}
+
 /// Run the standard benchmark set.
 pub fn bench(cases: &Path, steps: u64, threads: usize) -> Result<()> {
     println!("isph bench: {steps} steps after 10 warm-up steps, {threads} threads");

@@ -57,6 +57,10 @@ enum Command {
         /// Directory holding the shipped cases.
         #[arg(long, default_value = "cases")]
         cases: PathBuf,
+        /// Instead: the standard case cases/bench_dam_break_2d.toml, baseline against
+        /// the AMG preconditioner, with the SpMV bandwidth against memcpy.
+        #[arg(long)]
+        standard: bool,
     },
 }
 
@@ -144,10 +148,15 @@ fn main() -> Result<()> {
             steps,
             threads,
             cases,
+            standard,
         } => {
             let pool = pool(threads)?;
             let n = pool.current_num_threads();
-            pool.install(|| bench::bench(&cases, steps, n))
+            if standard {
+                pool.install(|| bench::standard(&cases, steps, n))
+            } else {
+                pool.install(|| bench::bench(&cases, steps, n))
+            }
         }
     }
 }

@@ -111,6 +111,7 @@ struct Scratch<const D: usize> {
     pcg: PcgScratch,
     amg: crate::amg::Amg,
     agg_cell: Vec<Option<[i64; 3]>>,
+    pcg_bench: Vec<f64>,
 }
 
 /// A stabilized-ISPH solver in `D` dimensions: parameters, state and scratch kept apart.
@@ -661,6 +662,36 @@ impl<const D: usize> Solver<D> {
                 };
             }
         });
+    }
+
+    /// Benchmark the sparse matrix–vector product of the last step's PPE matrix:
+    /// `reps` products q = A x; returns (seconds per product, bytes it moves). The byte
+    /// count is the streaming minimum: per row the offset, diagonal, x_i and q_i, per
+    /// stored coefficient its column index, value and x_j (8 + 8 + 8 + 8 and 4 + 8 + 8
+    /// bytes), as a bandwidth-bound kernel reads them.
+    pub fn spmv_benchmark(&mut self, reps: usize) -> (f64, f64) {
+        let sc = &mut self.scratch;
+        let n = sc.diag.len();
+        if n == 0 || sc.coef.len() != sc.nl.n_pairs() {
+            return (0.0, 0.0);
+        }
+        let a = CsrMatrix {
+            start: &sc.nl.start,
+            col: &sc.nl.j,
+            coef: &sc.coef,
+            diag: &sc.diag,
+        };
+        sc.pcg_bench.resize(n, 1.0);
+        sc.tmp_f.resize(n, 0.0);
+        a.apply(&sc.pcg_bench, &mut sc.tmp_f);
+        let t = std::time::Instant::now();
+        for _ in 0..reps.max(1) {
+            a.apply(&sc.pcg_bench, &mut sc.tmp_f);
+            std::hint::black_box(&sc.tmp_f);
+        }
+        let per = t.elapsed().as_secs_f64() / reps.max(1) as f64;
+        let bytes = 32.0 * n as f64 + 20.0 * sc.coef.len() as f64;
+        (per, bytes)
     }
 
     /// Step 7: Jacobi-PCG, warm-started from the last pressure (spec §4.6).
