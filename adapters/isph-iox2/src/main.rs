@@ -105,16 +105,7 @@ fn main() -> Result<()> {
         s.free_surface = false;
     }
     let out = out.unwrap_or_else(|| PathBuf::from("out").join(&loaded.name));
-    let mut b = rayon::ThreadPoolBuilder::new();
-    if let Some(n) = threads {
-        if n == 0 {
-            bail!("--threads must be at least 1");
-        }
-        b = b.num_threads(n);
-    }
-    let pool = b.build().context("cannot start the worker threads")?;
-    let n = pool.current_num_threads();
     let factory = isph_iox2::Iox2Factory;
-    pool.install(|| isph_runner::run(&loaded, case.parent(), &out, n, true, &[&factory]))?;
+    isph_runner::run_in_pool(&loaded, case.parent(), &out, threads, true, &[&factory])?;
     Ok(())
 }

@@ -65,14 +65,7 @@ enum Command {
 }
 
 fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
-    let mut b = rayon::ThreadPoolBuilder::new();
-    if let Some(n) = threads {
-        if n == 0 {
-            bail!("--threads must be at least 1");
-        }
-        b = b.num_threads(n);
-    }
-    b.build().context("cannot start the worker threads")
+    Ok(isph_runner::thread_pool(threads)?)
 }
 
 /// `--plugin NAME=PATH[,CONFIG]` as a case plugin entry with an absolute path;

@@ -78,7 +78,7 @@ pub trait Plugin {
 
 /// Makes the plugins of a `[[plugins]]` kind that the component does not build itself
 /// (the adapters: iceoryx2, ROS 2). Handed to [`crate::Component::from_case_with`].
-pub trait PluginFactory {
+pub trait PluginFactory: Sync {
     /// The kind it makes, as spelled in the case (`kind = "iceoryx2"`).
     fn kind(&self) -> &'static str;
     /// Make the plugin of one `[[plugins]]` entry of that kind.

@@ -28,6 +28,9 @@ pub enum RunError {
     /// The summary could not be written.
     #[error(transparent)]
     Summary(#[from] isph_io::IoError),
+    /// The worker threads could not be started (or `--threads 0`).
+    #[error("cannot start the worker threads: {0}")]
+    Threads(String),
     /// The run stopped early; what was computed up to `time` is on disk.
     #[error("run stopped at t = {time:.6} s (probes up to then are in {}): {source}", probes.display())]
     Stopped {
@@ -38,6 +41,33 @@ pub enum RunError {
         /// Why.
         source: ComponentError,
     },
+}
+
+/// The rayon pool of a run: `threads` workers, or one per core when `None`. Results do
+/// not depend on the count.
+pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, RunError> {
+    let mut b = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = threads {
+        if n == 0 {
+            return Err(RunError::Threads("--threads must be at least 1".into()));
+        }
+        b = b.num_threads(n);
+    }
+    b.build().map_err(|e| RunError::Threads(e.to_string()))
+}
+
+/// [`run`] inside a [`thread_pool`] of `threads` workers.
+pub fn run_in_pool(
+    case: &LoadedCase,
+    case_dir: Option<&Path>,
+    out: &Path,
+    threads: Option<usize>,
+    progress: bool,
+    factories: &[&dyn PluginFactory],
+) -> Result<Summary, RunError> {
+    let pool = thread_pool(threads)?;
+    let n = pool.current_num_threads();
+    pool.install(|| run(case, case_dir, out, n, progress, factories))
 }
 
 /// Run statistics accumulated over steps.
