@@ -9,6 +9,7 @@ fn shipped_cases_load_and_build() {
         (include_str!("../../../cases/dam_break_2d.toml"), 2),
         (include_str!("../../../cases/hydrostatic_3d.toml"), 3),
         (include_str!("../../../cases/bench_dam_break_2d.toml"), 2),
+        (include_str!("../../../cases/spheric_test2.toml"), 3),
     ] {
         let c = load_str(src, &[]).expect("shipped case is valid");
         assert_eq!(c.dimension as usize, dim);

@@ -76,25 +76,43 @@ fn memcpy_bandwidth() -> f64 {
 /// for each configuration over the same first `steps` steps, as ratios in one run, the
 /// phase split, CG iterations, and the SpMV bandwidth against memcpy.
 pub fn standard(cases: &Path, steps: u64, threads: usize) -> Result<()> {
-    let case = cases.join("bench_dam_break_2d.toml");
+    compare::<2>(&cases.join("bench_dam_break_2d.toml"), &[], steps, threads)
+}
+
+/// SPHERIC Test 2 (cases/spheric_test2.toml) at d0 = 0.02 m: the 3D figures.
+pub fn spheric(cases: &Path, steps: u64, threads: usize) -> Result<()> {
+    compare::<3>(
+        &cases.join("spheric_test2.toml"),
+        &["particles.d0=0.02"],
+        steps,
+        threads,
+    )
+}
+
+fn compare<const D: usize>(
+    case: &Path,
+    base_set: &[&str],
+    steps: u64,
+    threads: usize,
+) -> Result<()> {
     println!(
-        "isph bench --standard: {} , {steps} steps from t = 0, {threads} threads",
+        "isph bench: {} {base_set:?}, {steps} steps from t = 0, {threads} threads",
         case.display()
-    );
-    let bw = memcpy_bandwidth();
-    println!(
-        "memcpy bandwidth            {:.2} GB/s (read + write)",
-        bw / 1e9
     );
     let configs: [(&str, &[&str]); 2] = [
         ("baseline: Jacobi-PCG, dt 1e-4", &[]),
         ("AMG-PCG, dt 1e-4", &["ppe.preconditioner=\"amg\""]),
     ];
     let mut base = None;
+    let mut spmvs = Vec::new();
     for (label, set) in configs {
-        let ov: Vec<String> = set.iter().map(|s| s.to_string()).collect();
-        let lc = isph_case::load_file(&case, &ov).with_context(|| case.display().to_string())?;
-        let setup = lc.build::<2>()?;
+        let ov: Vec<String> = base_set
+            .iter()
+            .chain(set.iter())
+            .map(|s| s.to_string())
+            .collect();
+        let lc = isph_case::load_file(case, &ov).with_context(|| case.display().to_string())?;
+        let setup = lc.build::<D>()?;
         let n = setup.particles.len();
         let mut solver = Solver::new(setup.params.clone(), setup.particles)?;
         let (mut cg, mut sim) = (0usize, 0.0);
@@ -117,11 +135,12 @@ pub fn standard(cases: &Path, steps: u64, threads: usize) -> Result<()> {
         let per_sim_s = wall / sim;
         let ratio = base.map(|b: f64| b / per_sim_s).unwrap_or(1.0);
         base.get_or_insert(per_sim_s);
-        let (spmv, bytes) = solver.spmv_benchmark(50);
+        let (spmv, bytes) = solver.spmv_benchmark(20);
+        spmvs.push(bytes / spmv);
         println!(
             "{label:<30} N = {n}  {per_sim_s:>8.0} s wall per simulated s (×{ratio:.2} vs baseline)  \
              {:.3e} particle-steps/s  CG {:.1} it/step  split: neighbours {:.1}% assembly {:.1}% \
-             cg {:.1}% other {:.1}%  SpMV {:.2} GB/s = {:.0}% of memcpy",
+             cg {:.1}% other {:.1}%  SpMV {:.2} GB/s  peak RSS {}",
             n as f64 * steps as f64 / wall,
             cg as f64 / steps as f64,
             100.0 * ph[0] / tot,
@@ -129,14 +148,21 @@ pub fn standard(cases: &Path, steps: u64, threads: usize) -> Result<()> {
             100.0 * ph[2] / tot,
             100.0 * ph[3] / tot,
             bytes / spmv / 1e9,
-            100.0 * bytes / spmv / bw,
+            peak_rss_mib()
+                .map(|m| format!("{m:.0} MiB"))
+                .unwrap_or_else(|| "n/a".into())
         );
     }
+    // After the runs, so that its buffers do not count in their peak memory.
+    let bw = memcpy_bandwidth();
+    let shares: Vec<String> = spmvs
+        .iter()
+        .map(|b| format!("{:.0}%", 100.0 * b / bw))
+        .collect();
     println!(
-        "peak RSS {}",
-        peak_rss_mib()
-            .map(|m| format!("{m:.0} MiB"))
-            .unwrap_or_else(|| "n/a".into())
+        "memcpy bandwidth {:.2} GB/s (read + write, 256 MiB); the SpMVs above run at {} of it",
+        bw / 1e9,
+        shares.join(" / ")
     );
     Ok(())
 }

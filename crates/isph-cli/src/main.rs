@@ -61,6 +61,10 @@ enum Command {
         /// the AMG preconditioner, with the SpMV bandwidth against memcpy.
         #[arg(long)]
         standard: bool,
+        /// Instead: SPHERIC Test 2 (cases/spheric_test2.toml) at d0 = 0.02 m, baseline
+        /// against AMG, with peak memory.
+        #[arg(long)]
+        spheric: bool,
     },
 }
 
@@ -142,10 +146,13 @@ fn main() -> Result<()> {
             threads,
             cases,
             standard,
+            spheric,
         } => {
             let pool = pool(threads)?;
             let n = pool.current_num_threads();
-            if standard {
+            if spheric {
+                pool.install(|| bench::spheric(&cases, steps, n))
+            } else if standard {
                 pool.install(|| bench::standard(&cases, steps, n))
             } else {
                 pool.install(|| bench::bench(&cases, steps, n))

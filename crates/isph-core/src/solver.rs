@@ -666,9 +666,9 @@ impl<const D: usize> Solver<D> {
 
     /// Benchmark the sparse matrix–vector product of the last step's PPE matrix:
     /// `reps` products q = A x; returns (seconds per product, bytes it moves). The byte
-    /// count is the streaming minimum: per row the offset, diagonal, x_i and q_i, per
-    /// stored coefficient its column index, value and x_j (8 + 8 + 8 + 8 and 4 + 8 + 8
-    /// bytes), as a bandwidth-bound kernel reads them.
+    /// count is the streaming minimum: per row the offset, diagonal, x_i and q_i
+    /// (4 × 8 bytes), per stored coefficient its column index and value (4 + 8 bytes);
+    /// the gathered x_j are taken as cache hits (neighbours are cell-sorted).
     pub fn spmv_benchmark(&mut self, reps: usize) -> (f64, f64) {
         let sc = &mut self.scratch;
         let n = sc.diag.len();
@@ -690,7 +690,7 @@ impl<const D: usize> Solver<D> {
             std::hint::black_box(&sc.tmp_f);
         }
         let per = t.elapsed().as_secs_f64() / reps.max(1) as f64;
-        let bytes = 32.0 * n as f64 + 20.0 * sc.coef.len() as f64;
+        let bytes = 32.0 * n as f64 + 12.0 * sc.coef.len() as f64;
         (per, bytes)
     }
 
