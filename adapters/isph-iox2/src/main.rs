@@ -68,24 +68,13 @@ fn main() -> Result<()> {
     let mut loaded =
         isph_case::load_file(&case, &set).with_context(|| format!("case {}", case.display()))?;
     // The case's own iceoryx2 entry, or a new one; flags override its settings.
-    let i = match loaded
-        .case
-        .plugins
-        .iter()
-        .position(|p| matches!(p, PluginSpec::Iceoryx2(_)))
-    {
-        Some(i) => i,
-        None => {
-            loaded
-                .case
-                .plugins
-                .push(PluginSpec::Iceoryx2(Iceoryx2Settings::default()));
-            loaded.case.plugins.len() - 1
-        }
-    };
-    let PluginSpec::Iceoryx2(s) = &mut loaded.case.plugins[i] else {
-        unreachable!("position() found an iceoryx2 entry");
-    };
+    let s = loaded.case.plugin_or_insert(
+        |p| match p {
+            PluginSpec::Iceoryx2(s) => Some(s),
+            _ => None,
+        },
+        || PluginSpec::Iceoryx2(Iceoryx2Settings::default()),
+    );
     if let Some(p) = prefix {
         if p.trim().is_empty() {
             bail!("--prefix must not be empty");

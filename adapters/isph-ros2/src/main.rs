@@ -63,24 +63,13 @@ fn main() -> Result<()> {
     let mut loaded =
         isph_case::load_file(&case, &set).with_context(|| format!("case {}", case.display()))?;
     // The case's own ros2 entry, or a new one; flags override its settings.
-    let i = match loaded
-        .case
-        .plugins
-        .iter()
-        .position(|p| matches!(p, PluginSpec::Ros2(_)))
-    {
-        Some(i) => i,
-        None => {
-            loaded
-                .case
-                .plugins
-                .push(PluginSpec::Ros2(Ros2Settings::default()));
-            loaded.case.plugins.len() - 1
-        }
-    };
-    let PluginSpec::Ros2(s) = &mut loaded.case.plugins[i] else {
-        unreachable!("position() found a ros2 entry");
-    };
+    let s = loaded.case.plugin_or_insert(
+        |p| match p {
+            PluginSpec::Ros2(s) => Some(s),
+            _ => None,
+        },
+        || PluginSpec::Ros2(Ros2Settings::default()),
+    );
     if let Some(ns) = namespace {
         isph_case::ros_namespace_ok(&ns).map_err(|why| anyhow::anyhow!("--namespace: {why}"))?;
         s.namespace = Some(ns);

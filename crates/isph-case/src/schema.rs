@@ -379,6 +379,26 @@ fn default_true() -> bool {
     true
 }
 
+impl Case {
+    /// The settings of the first `[[plugins]]` entry that `pick` accepts, after
+    /// appending `make()` when there is none (an adapter binary adds its own plugin
+    /// unless the case already has one).
+    pub fn plugin_or_insert<T>(
+        &mut self,
+        pick: fn(&mut PluginSpec) -> Option<&mut T>,
+        make: impl FnOnce() -> PluginSpec,
+    ) -> &mut T {
+        let i = match self.plugins.iter_mut().position(|p| pick(p).is_some()) {
+            Some(i) => i,
+            None => {
+                self.plugins.push(make());
+                self.plugins.len() - 1
+            }
+        };
+        pick(&mut self.plugins[i]).expect("`make` builds an entry that `pick` accepts")
+    }
+}
+
 impl PluginSpec {
     /// The plugin's name.
     pub fn name(&self) -> &str {

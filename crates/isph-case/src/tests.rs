@@ -191,3 +191,24 @@ fn iceoryx2_plugin_entry_is_typed_and_validated() {
     let e = load_str(&unknown, &[]).unwrap_err().to_string();
     assert!(e.contains("zenoh"), "{e}");
 }
+
+#[test]
+fn plugin_or_insert_finds_the_case_entry_or_appends_one() {
+    fn pick(p: &mut PluginSpec) -> Option<&mut Iceoryx2Settings> {
+        match p {
+            PluginSpec::Iceoryx2(s) => Some(s),
+            _ => None,
+        }
+    }
+    let make = || PluginSpec::Iceoryx2(Iceoryx2Settings::default());
+    let with = format!("{HYDRO}\n[[plugins]]\nkind = \"iceoryx2\"\nprefix = \"lab\"\n");
+    let mut c = load_str(&with, &[]).unwrap();
+    assert_eq!(
+        c.case.plugin_or_insert(pick, make).prefix.as_deref(),
+        Some("lab")
+    );
+    assert_eq!(c.case.plugins.len(), 1, "the case's entry is reused");
+    let mut c = load_str(HYDRO, &[]).unwrap();
+    c.case.plugin_or_insert(pick, make).lockstep = true;
+    assert!(matches!(&c.case.plugins[..], [PluginSpec::Iceoryx2(s)] if s.lockstep));
+}

@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::Command;
 
 /// The repository root.
 pub fn root() -> PathBuf {
@@ -38,29 +38,10 @@ pub fn bundle(case: &str, name: &str) -> PathBuf {
     out
 }
 
-/// The Python with FMPy: $ISPH_PYTHON, else the repository's `.venv`. `None` (skip)
-/// when neither has it, except under CI, where it fails.
+#[path = "../../../../tests/support/peer_python.rs"]
+mod peer_python;
+
+/// The Python with the PyPI `fmpy` package (see `peer_python::python_with`).
 pub fn python() -> Option<PathBuf> {
-    let cands: Vec<PathBuf> = std::env::var_os("ISPH_PYTHON")
-        .map(PathBuf::from)
-        .into_iter()
-        .chain([root().join(".venv/bin/python")])
-        .collect();
-    for p in cands {
-        let ok = Command::new(&p)
-            .args(["-c", "import fmpy"])
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .status()
-            .map(|s| s.success())
-            .unwrap_or(false);
-        if ok {
-            return Some(p);
-        }
-    }
-    if std::env::var_os("CI").is_some() {
-        panic!("no Python with fmpy: run .ci/run (it creates .venv) or set ISPH_PYTHON");
-    }
-    eprintln!("SKIPPED: no Python with the fmpy package (.venv/bin/python or $ISPH_PYTHON)");
-    None
+    peer_python::python_with(&root(), "fmpy")
 }

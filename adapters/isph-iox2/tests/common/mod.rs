@@ -37,34 +37,12 @@ pub fn adapter(case: &str, prefix: &str, out: &Path, extra: &[&str]) -> Child {
         .expect("start isph-iox2")
 }
 
-/// The Python with the PyPI `iceoryx2` package: $ISPH_PYTHON, else the repository's
-/// `.venv` (what .ci/run installs). `None` (test skipped with a message) when neither
-/// has it, except under CI, where the missing peer is a failure.
+#[path = "../../../../tests/support/peer_python.rs"]
+mod peer_python;
+
+/// The Python with the PyPI `iceoryx2` package (see `peer_python::python_with`).
 pub fn python() -> Option<PathBuf> {
-    let cands: Vec<PathBuf> = std::env::var_os("ISPH_PYTHON")
-        .map(PathBuf::from)
-        .into_iter()
-        .chain([root().join(".venv/bin/python")])
-        .collect();
-    for p in cands {
-        let ok = Command::new(&p)
-            .args(["-c", "import iceoryx2"])
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .status()
-            .map(|s| s.success())
-            .unwrap_or(false);
-        if ok {
-            return Some(p);
-        }
-    }
-    if std::env::var_os("CI").is_some() {
-        panic!(
-            "no Python with iceoryx2==0.10.0: run .ci/run (it creates .venv) or set ISPH_PYTHON"
-        );
-    }
-    eprintln!("SKIPPED: no Python with the iceoryx2 package (.venv/bin/python or $ISPH_PYTHON)");
-    None
+    peer_python::python_with(&root(), "iceoryx2")
 }
 
 /// Read a probes CSV: header and rows.

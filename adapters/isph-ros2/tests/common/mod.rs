@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::Command;
 
 /// The repository root.
 pub fn root() -> PathBuf {
@@ -53,31 +53,10 @@ pub fn dds_allowed(test: &str) -> bool {
     false
 }
 
-/// The Python with the PyPI `cyclonedds` package: $ISPH_PYTHON, else the repository's
-/// `.venv`. `None` (skip) when neither has it, except under CI, where it fails.
+#[path = "../../../../tests/support/peer_python.rs"]
+mod peer_python;
+
+/// The Python with the PyPI `cyclonedds` package (see `peer_python::python_with`).
 pub fn python() -> Option<PathBuf> {
-    let cands: Vec<PathBuf> = std::env::var_os("ISPH_PYTHON")
-        .map(PathBuf::from)
-        .into_iter()
-        .chain([root().join(".venv/bin/python")])
-        .collect();
-    for p in cands {
-        let ok = Command::new(&p)
-            .args(["-c", "import cyclonedds"])
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .status()
-            .map(|s| s.success())
-            .unwrap_or(false);
-        if ok {
-            return Some(p);
-        }
-    }
-    if std::env::var_os("CI").is_some() {
-        panic!(
-            "no Python with cyclonedds==11.0.1: run .ci/run (it creates .venv) or set ISPH_PYTHON"
-        );
-    }
-    eprintln!("SKIPPED: no Python with the cyclonedds package (.venv/bin/python or $ISPH_PYTHON)");
-    None
+    peer_python::python_with(&root(), "cyclonedds")
 }
