@@ -46,6 +46,41 @@ enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
+    /// The hydrostatic preanalysis (Asai 2012, Sec. 4): run the still tank matching the
+    /// case's d0 and Δt for a sweep of α in parallel, score each α (bottom-pressure
+    /// error, pressure RMS, wall density error), report the stable range and the best
+    /// α; writes calibrate.txt/.csv/.png, histories.csv and alpha.toml to --out.
+    Calibrate {
+        /// The case file (TOML) whose numerics are calibrated.
+        case: PathBuf,
+        /// Override a case key (repeatable), e.g. --set particles.d0=0.005.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Output directory (created). Default: out/<case name>_calibrate.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// α values, comma-separated. Default: 0, 1e-5, 3e-5, …, 0.3, 1.
+        #[arg(long, value_delimiter = ',')]
+        alphas: Option<Vec<f64>>,
+        /// Simulated time per run (s); the scores use its second half.
+        #[arg(long, default_value_t = 2.0)]
+        t_end: f64,
+        /// Width of the still-water block (m).
+        #[arg(long, default_value_t = 0.2)]
+        width: f64,
+        /// Depth of the still-water block (m).
+        #[arg(long, default_value_t = 0.4)]
+        depth: f64,
+        /// Runs at the same time, one thread each (default: all cores).
+        #[arg(long)]
+        parallel: Option<usize>,
+        /// Largest |mean bottom-pressure error| of a stable α (%).
+        #[arg(long, default_value_t = 2.0)]
+        max_p_error: f64,
+        /// Largest bottom-pressure RMS of a stable α (% of the hydrostatic value).
+        #[arg(long, default_value_t = 5.0)]
+        max_rms: f64,
+    },
     /// Benchmark: particle-steps per second, CG iterations, phase split and peak memory.
     Bench {
         /// Steps per measurement (after warm-up).
@@ -140,6 +175,64 @@ fn main() -> Result<()> {
                 2 => run::check::<2>(&loaded),
                 _ => run::check::<3>(&loaded),
             }
+        }
+        Command::Calibrate {
+            case,
+            set,
+            out,
+            alphas,
+            t_end,
+            width,
+            depth,
+            parallel,
+            max_p_error,
+            max_rms,
+        } => {
+            use isph_runner::calibrate::{calibrate, CalibrateOptions};
+            let loaded = load(&case, &set)?;
+            let mut o = CalibrateOptions {
+                t_end,
+                width,
+                depth,
+                max_p_error_percent: max_p_error,
+                max_rms_percent: max_rms,
+                ..Default::default()
+            };
+            if let Some(a) = alphas {
+                o.alphas = a;
+            }
+            if let Some(p) = parallel {
+                o.parallel = p;
+            }
+            let out = out
+                .unwrap_or_else(|| PathBuf::from("out").join(format!("{}_calibrate", loaded.name)));
+            let started = std::time::Instant::now();
+            eprintln!(
+                "calibrate {}: {} values of alpha, {} s each, {} at a time",
+                loaded.name,
+                o.alphas.len(),
+                o.t_end,
+                o.parallel
+            );
+            let cal = calibrate(&loaded.case, &o, &|r| {
+                eprintln!(
+                    "  alpha {:.2e}: {} ({:.0} s wall so far)",
+                    r.alpha,
+                    match &r.error {
+                        Some(e) => format!("stopped at t = {:.3} s: {e}", r.t_reached),
+                        None => format!(
+                            "p error {:+.2} %, RMS {:.2} %, lost {}",
+                            r.p_error_percent, r.p_rms_percent, r.lost
+                        ),
+                    },
+                    started.elapsed().as_secs_f64()
+                )
+            })?;
+            cal.write(&out)?;
+            print!("{}", cal.table());
+            println!("\n{}", cal.snippet());
+            println!("wrote {}", out.display());
+            Ok(())
         }
         Command::Bench {
             steps,

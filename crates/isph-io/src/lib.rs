@@ -3,6 +3,8 @@
 //! run summary (JSON).
 #![warn(missing_docs)]
 
+pub mod plot;
+
 use isph_core::{Kind, Particles};
 use serde::Serialize;
 use std::fmt::Write as _;

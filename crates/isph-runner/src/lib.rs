@@ -3,6 +3,8 @@
 //! behind the adapters' own binaries (`isph-iox2 run`), which add their plugin kinds.
 #![warn(missing_docs)]
 
+pub mod calibrate;
+
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use isph_case::LoadedCase;
 use isph_component::writers::{ProbeCsvWriter, VtpFrameWriter};

@@ -11,7 +11,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
 
-mod plot;
+use isph_io::plot;
 
 #[derive(Parser)]
 #[command(
@@ -49,6 +49,44 @@ enum Cmd {
         #[arg(long = "set")]
         set: Vec<String>,
     },
+    /// Zhou et al. (1999) dam break (cases/zhou_1999.toml): wall pressure P1, front,
+    /// water levels. `report` compares P1 with the experiment.
+    Zhou {
+        /// α of the PPE (default: the case's, the calibrated one).
+        #[arg(long)]
+        alpha: Option<f64>,
+        /// Add the static Smagorinsky eddy viscosity (C_s = 0.17, Δ = h).
+        #[arg(long)]
+        eddy_viscosity: bool,
+        /// End time (s).
+        #[arg(long, default_value_t = 2.0)]
+        t_end: f64,
+        /// Run name (file stem after `zhou_`).
+        #[arg(long)]
+        tag: Option<String>,
+        /// Extra case overrides.
+        #[arg(long = "set")]
+        set: Vec<String>,
+    },
+    /// SPHERIC Test 2 (cases/spheric_test2.toml, 3D): P1–P8, H1–H4, the box load.
+    /// `report` compares them with Kleefsman et al. (2005).
+    Spheric {
+        /// Particle spacing (m).
+        #[arg(long, default_value_t = 0.05)]
+        d0: f64,
+        /// Time step (s).
+        #[arg(long, default_value_t = 1e-3)]
+        dt: f64,
+        /// α of the PPE, calibrated for d0 and dt.
+        #[arg(long)]
+        alpha: f64,
+        /// End time (s).
+        #[arg(long, default_value_t = 2.0)]
+        t_end: f64,
+        /// Extra case overrides.
+        #[arg(long = "set")]
+        set: Vec<String>,
+    },
     /// Plot columns of any CSV with a header line (e.g. a coupling example's output)
     /// against its first column, into a PNG.
     Plot {
@@ -79,7 +117,30 @@ enum Cmd {
 struct Recorder {
     rows: Rc<RefCell<Vec<Vec<f64>>>>,
     mass: f64,
-    tank: ([f64; 2], [f64; 2]),
+    /// Tank box (lower and upper corner, up to 3 components).
+    tank: (Vec<f64>, Vec<f64>),
+}
+
+impl Recorder {
+    /// Kinetic energy of the fluid and the count of fluid particles outside the tank's
+    /// sides and floor.
+    fn measure<const D: usize>(&self, p: &isph_core::Particles<D>) -> (f64, f64) {
+        let mut ke = 0.0;
+        let mut outside = 0.0;
+        let (lo, hi) = &self.tank;
+        for i in 0..p.len() {
+            if p.kind[i] != isph_core::Kind::Fluid {
+                continue;
+            }
+            ke += 0.5 * self.mass * p.vel[i].norm_squared();
+            let x = p.pos[i];
+            let side = (0..D - 1).any(|k| x[k] < lo[k] || x[k] > hi[k]);
+            if side || x[D - 1] < lo[D - 1] {
+                outside += 1.0;
+            }
+        }
+        (ke, outside)
+    }
 }
 
 impl Plugin for Recorder {
@@ -100,22 +161,10 @@ impl Plugin for Recorder {
         o: &Outputs,
         p: ParticleView<'_>,
     ) -> Result<(), PluginError> {
-        let ParticleView::D2(p) = p else {
-            return Err("2D cases only".into());
+        let (ke, outside) = match p {
+            ParticleView::D2(p) => self.measure(p),
+            ParticleView::D3(p) => self.measure(p),
         };
-        let mut ke = 0.0;
-        let mut outside = 0.0;
-        for i in 0..p.len() {
-            if p.kind[i] != isph_core::Kind::Fluid {
-                continue;
-            }
-            ke += 0.5 * self.mass * p.vel[i].norm_squared();
-            let x = p.pos[i];
-            let (lo, hi) = self.tank;
-            if x[0] < lo[0] || x[0] > hi[0] || x[1] < lo[1] {
-                outside += 1.0;
-            }
-        }
         let mut row = vec![o.time];
         row.extend_from_slice(&o.probes);
         row.push(ke);
@@ -132,14 +181,11 @@ fn run_case(text: &str, set: &[String], h: f64, out: &Path, name: &str) -> Resul
     let mut c = Component::from_toml(text, set)?;
     let d0 = c.case().particles.d0;
     let rho0 = c.case().constants.rho0;
-    let tank = (
-        [c.case().tank.min[0], c.case().tank.min[1]],
-        [c.case().tank.max[0], c.case().tank.max[1]],
-    );
+    let tank = (c.case().tank.min.clone(), c.case().tank.max.clone());
     let rows = Rc::new(RefCell::new(Vec::new()));
     c.add_plugin(Box::new(Recorder {
         rows: rows.clone(),
-        mass: rho0 * d0 * d0,
+        mass: rho0 * d0.powi(i32::from(c.case().dimension)),
         tank,
     }))?;
     c.initialize()?;
@@ -294,7 +340,61 @@ fn main() -> Result<()> {
             let (_, _, error, lost) = run_case(&text, &set, 0.005, &cli.out, &name)?;
             println!("{name}: error {error:?}, lost {lost}");
         }
-        Cmd::Report { reference } => report(&cli.out, &reference)?,
+        Cmd::Zhou {
+            alpha,
+            eddy_viscosity,
+            t_end,
+            tag,
+            set,
+        } => {
+            let mut text = std::fs::read_to_string(root.join("cases/zhou_1999.toml"))?;
+            if eddy_viscosity {
+                text.push_str("\n[turbulence]\nmodel = \"smagorinsky\"\n");
+            }
+            let mut set = set;
+            if let Some(a) = alpha {
+                set.push(format!("ppe.alpha={a}"));
+            }
+            set.push(format!("time.end={t_end}"));
+            let a = match alpha {
+                Some(a) => a.to_string(),
+                None => "case".into(),
+            };
+            let name = format!(
+                "zhou_{}",
+                tag.unwrap_or_else(|| format!(
+                    "alpha_{a}{}",
+                    if eddy_viscosity { "_sps" } else { "" }
+                ))
+            );
+            let (_, _, error, lost) = run_case(&text, &set, 0.002, &cli.out, &name)?;
+            println!("{name}: error {error:?}, lost {lost}");
+        }
+        Cmd::Spheric {
+            d0,
+            dt,
+            alpha,
+            t_end,
+            set,
+        } => {
+            let text = std::fs::read_to_string(root.join("cases/spheric_test2.toml"))?;
+            let mut set = set;
+            set.extend([
+                format!("particles.d0={d0}"),
+                format!("time.dt={dt}"),
+                format!("ppe.alpha={alpha}"),
+                format!("time.end={t_end}"),
+                "ppe.preconditioner=\"amg\"".to_string(),
+            ]);
+            let name = format!("spheric_d0_{d0}");
+            let (_, _, error, lost) = run_case(&text, &set, 0.005, &cli.out, &name)?;
+            println!("{name}: error {error:?}, lost {lost}");
+        }
+        Cmd::Report { reference } => {
+            report(&cli.out, &reference)?;
+            report_zhou(&cli.out, &reference)?;
+            report_spheric(&cli.out, &reference)?;
+        }
         Cmd::Plot {
             csv,
             columns,
@@ -533,4 +633,308 @@ fn report(out: &Path, reference: &Path) -> Result<()> {
     Ok(())
 }
 
-use plotters::style::RGBColor;
+use isph_io::plot::RGBColor;
+
+/// Zhou et al. (1999) P1: the runs `zhou_*.csv` in `out` against the digitised
+/// experiment (Buchner 2002, via PySPH and TrixiParticles), non-dimensional with
+/// H = 0.6 m: t√(g/H), p/(ρgH). Impact = first p/(ρgH) ≥ 0.3; first peak = max over
+/// t√(g/H) ∈ [2.3, 3.3]; plateau = mean over [3.5, 5.0]; secondary peak = max over
+/// [5.3, 6.5]. The simulated pressure is averaged over 0.01 s (5 samples) first.
+fn report_zhou(out: &Path, reference: &Path) -> Result<()> {
+    use plot::{Series, PALETTE};
+    let (hh, g, rho): (f64, f64, f64) = (0.6, 9.81, 1000.0);
+    let ts = (g / hh).sqrt();
+    let pn = rho * g * hh;
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(out)?
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .filter(|p| {
+            p.extension().is_some_and(|x| x == "csv")
+                && p.file_stem()
+                    .is_some_and(|s| s.to_string_lossy().starts_with("zhou_"))
+        })
+        .collect();
+    entries.sort();
+    if entries.is_empty() {
+        return Ok(());
+    }
+    let text =
+        std::fs::read_to_string(reference.join("zhou1999_buchner2002_dambreak_pressure.csv"))
+            .context("Zhou reference")?;
+    let mut refs: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+    for src in ["trixi", "pysph"] {
+        let mut pts: Vec<(f64, f64)> = text
+            .lines()
+            .filter(|l| !l.starts_with('#') && !l.starts_with("source"))
+            .map(|l| l.split(',').collect::<Vec<_>>())
+            .filter(|f| f.len() >= 4 && f[0] == src && f[1] == "P1")
+            .filter_map(|f| Some((f[2].parse::<f64>().ok()?, f[3].parse::<f64>().ok()?)))
+            .collect();
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        refs.push((src.to_string(), pts));
+    }
+    let metrics = |s: &[(f64, f64)]| {
+        let impact = s.iter().find(|p| p.1 >= 0.3).map(|p| p.0);
+        let max_in = |a: f64, b: f64| {
+            s.iter()
+                .filter(|p| p.0 >= a && p.0 <= b)
+                .map(|p| p.1)
+                .fold(f64::NAN, f64::max)
+        };
+        let plateau = {
+            let v: Vec<f64> = s
+                .iter()
+                .filter(|p| p.0 >= 3.5 && p.0 <= 5.0)
+                .map(|p| p.1)
+                .collect();
+            if v.is_empty() {
+                f64::NAN
+            } else {
+                v.iter().sum::<f64>() / v.len() as f64
+            }
+        };
+        (impact, max_in(2.3, 3.3), plateau, max_in(5.3, 6.5))
+    };
+    let mut figures = serde_json::Map::new();
+    let mut ref_figs = serde_json::Map::new();
+    for (name, pts) in &refs {
+        let (i, p1, pl, p2) = metrics(pts);
+        ref_figs.insert(
+            name.clone(),
+            serde_json::json!({"impact_t_nd": i, "first_peak_p_nd": p1, "plateau_p_nd": pl, "second_peak_p_nd": p2}),
+        );
+    }
+    figures.insert("reference".into(), serde_json::Value::Object(ref_figs));
+    let (ri, rp1, rpl, rp2) = metrics(&refs[0].1);
+    let mut series = Vec::new();
+    for (k, path) in entries.iter().enumerate() {
+        let stem = path
+            .file_stem()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .to_string();
+        let (names, rows) = read_csv(path)?;
+        let raw = col(&names, &rows, "p1")?;
+        // Centred 5-sample (0.01 s) moving average.
+        let sm: Vec<(f64, f64)> = (0..raw.len())
+            .map(|i| {
+                let (a, b) = (i.saturating_sub(2), (i + 3).min(raw.len()));
+                let v = raw[a..b].iter().map(|p| p.1).sum::<f64>() / (b - a) as f64;
+                (raw[i].0 * ts, v / pn)
+            })
+            .collect();
+        let (i, p1, pl, p2) = metrics(&sm);
+        let mut lv: Vec<(f64, f64)> = Vec::new();
+        for r in &rows {
+            let mut s = 0.0;
+            for x in ["level_0p5", "level_1p61", "level_2p7"] {
+                s += r[names.iter().position(|n| n == x).context("level column")?];
+            }
+            lv.push((r[0], s / 3.0));
+        }
+        let t_last = lv.last().map(|p| p.0).unwrap_or(0.0);
+        let pct = |a: f64, b: f64| 100.0 * (a - b) / b;
+        figures.insert(
+            stem.clone(),
+            serde_json::json!({
+                "t_end": t_last,
+                "impact_t_nd": i,
+                "impact_error_t_nd": i.zip(ri).map(|(a, b)| a - b),
+                "impact_error_s": i.zip(ri).map(|(a, b)| (a - b) / ts),
+                "first_peak_p_nd": p1,
+                "first_peak_error_percent": pct(p1, rp1),
+                "plateau_p_nd": pl,
+                "plateau_error_percent": pct(pl, rpl),
+                "second_peak_p_nd": p2,
+                "second_peak_error_percent": pct(p2, rp2),
+                "raw_max_p_nd": raw.iter().map(|p| p.1 / pn).fold(f64::NAN, f64::max),
+                "mean_level_last_0p2_s": mean_in(&lv, t_last - 0.2, t_last),
+                "volume_depth": 1.2 * 0.6 / 3.22,
+            }),
+        );
+        series.push(Series {
+            name: stem.trim_start_matches("zhou_").to_string(),
+            points: sm,
+            markers: false,
+            color: PALETTE[k % 5],
+        });
+    }
+    for (k, (name, pts)) in refs.into_iter().enumerate() {
+        series.push(Series {
+            name: format!("experiment P1 ({name} digitisation)"),
+            points: pts,
+            markers: true,
+            color: if k == 0 {
+                PALETTE[5]
+            } else {
+                RGBColor(150, 150, 150)
+            },
+        });
+    }
+    plot::plot(
+        &out.join("zhou_pressure.png"),
+        "Zhou et al. 1999: pressure on the right wall, 0.16 m above the bottom",
+        "t √(g/H)",
+        "p / (ρ g H)",
+        &series,
+    )?;
+    let fig = serde_json::Value::Object(figures);
+    std::fs::write(out.join("zhou.json"), serde_json::to_string_pretty(&fig)?)?;
+    println!("{fig:#}");
+    Ok(())
+}
+
+/// SPHERIC Test 2: the runs `spheric_*.csv` in `out` against Kleefsman et al. (2005).
+/// Impact = first p ≥ 1 kPa (front sensors P1, P3) or ≥ 500 Pa (top sensors P5, P7);
+/// peak = max over the run (simulated: averaged over 0.01 s first, 2 samples at 5 ms);
+/// gauges: RMS of h_sim − h_exp over the run and the time the gauge first reads
+/// ≥ 0.02 m.
+fn report_spheric(out: &Path, reference: &Path) -> Result<()> {
+    use plot::{Series, PALETTE};
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(out)?
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .filter(|p| {
+            p.extension().is_some_and(|x| x == "csv")
+                && p.file_stem()
+                    .is_some_and(|s| s.to_string_lossy().starts_with("spheric_d0_"))
+        })
+        .collect();
+    entries.sort();
+    if entries.is_empty() {
+        return Ok(());
+    }
+    let (en, er) = read_csv(&reference.join("spheric_test2_kleefsman2005_exp.csv"))
+        .context("SPHERIC Test 2 reference")?;
+    let exp = |name: &str| col(&en, &er, name);
+    let first_at = |s: &[(f64, f64)], thr: f64| s.iter().find(|p| p.1 >= thr).map(|p| p.0);
+    let smooth = |s: &[(f64, f64)]| -> Vec<(f64, f64)> {
+        (0..s.len())
+            .map(|i| {
+                let a = i.saturating_sub(1);
+                (s[i].0, 0.5 * (s[a].1 + s[i].1))
+            })
+            .collect()
+    };
+    let mut figures = serde_json::Map::new();
+    for path in &entries {
+        let stem = path
+            .file_stem()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .to_string();
+        let (names, rows) = read_csv(path)?;
+        let t_end = rows.last().map(|r| r[0]).unwrap_or(0.0);
+        let mut fig = serde_json::Map::new();
+        fig.insert("t_end".into(), t_end.into());
+        for (p, thr) in [("P1", 1000.0), ("P3", 1000.0), ("P5", 500.0), ("P7", 500.0)] {
+            let sim = smooth(&col(&names, &rows, p)?);
+            let e = exp(&format!("{p}_Pa"))?;
+            let e_win: Vec<(f64, f64)> = e.iter().copied().filter(|x| x.0 <= t_end).collect();
+            let (ti_s, ti_e) = (first_at(&sim, thr), first_at(&e_win, thr));
+            let pk = |s: &[(f64, f64)]| {
+                s.iter()
+                    .copied()
+                    .fold((0.0, f64::MIN), |a, b| if b.1 > a.1 { b } else { a })
+            };
+            let (ps, pe) = (pk(&sim), pk(&e_win));
+            fig.insert(
+                p.into(),
+                serde_json::json!({
+                    "impact_threshold_Pa": thr,
+                    "impact_s": ti_s, "impact_exp_s": ti_e,
+                    "impact_error_s": ti_s.zip(ti_e).map(|(a, b)| a - b),
+                    "peak_Pa": ps.1, "peak_t_s": ps.0, "peak_exp_Pa": pe.1, "peak_exp_t_s": pe.0,
+                    "peak_error_percent": 100.0 * (ps.1 - pe.1) / pe.1,
+                }),
+            );
+        }
+        for hname in ["H1", "H2", "H3", "H4"] {
+            let sim = col(&names, &rows, hname)?;
+            let e = exp(&format!("{hname}_m"))?;
+            let diffs: Vec<f64> = e
+                .iter()
+                .filter(|x| x.0 <= t_end)
+                .filter_map(|x| interp(&sim, x.0).map(|h| h - x.1))
+                .collect();
+            let rms = (diffs.iter().map(|d| d * d).sum::<f64>() / diffs.len().max(1) as f64).sqrt();
+            let e_win: Vec<(f64, f64)> = e.iter().copied().filter(|x| x.0 <= t_end).collect();
+            fig.insert(
+                hname.into(),
+                serde_json::json!({
+                    "rms_error_m": rms,
+                    "wet_s": first_at(&sim, 0.02), "wet_exp_s": first_at(&e_win, 0.02),
+                }),
+            );
+        }
+        figures.insert(stem.clone(), serde_json::Value::Object(fig));
+        for (file, title, probes, unit, scale) in [
+            ("front", "front face", ["P1", "P3"], "p (kPa)", 1e-3),
+            ("top", "top", ["P5", "P7"], "p (kPa)", 1e-3),
+        ] {
+            let mut series = Vec::new();
+            for (k, p) in probes.iter().enumerate() {
+                series.push(Series {
+                    name: format!("{p} isph"),
+                    points: smooth(&col(&names, &rows, p)?)
+                        .into_iter()
+                        .map(|(t, v)| (t, v * scale))
+                        .collect(),
+                    markers: false,
+                    color: PALETTE[2 * k],
+                });
+                series.push(Series {
+                    name: format!("{p} experiment"),
+                    points: exp(&format!("{p}_Pa"))?
+                        .into_iter()
+                        .filter(|x| x.0 <= t_end)
+                        .step_by(5)
+                        .map(|(t, v)| (t, v * scale))
+                        .collect(),
+                    markers: true,
+                    color: PALETTE[2 * k + 1],
+                });
+            }
+            plot::plot(
+                &out.join(format!("{stem}_pressure_{file}.png")),
+                &format!("SPHERIC Test 2 ({stem}): pressure on the box {title}"),
+                "t (s)",
+                unit,
+                &series,
+            )?;
+        }
+        let mut series = Vec::new();
+        for (k, h) in ["H1", "H2", "H3", "H4"].iter().enumerate() {
+            series.push(Series {
+                name: format!("{h} isph"),
+                points: col(&names, &rows, h)?,
+                markers: false,
+                color: PALETTE[k],
+            });
+            series.push(Series {
+                name: format!("{h} experiment"),
+                points: exp(&format!("{h}_m"))?
+                    .into_iter()
+                    .filter(|x| x.0 <= t_end)
+                    .step_by(20)
+                    .collect(),
+                markers: true,
+                color: PALETTE[k],
+            });
+        }
+        plot::plot(
+            &out.join(format!("{stem}_heights.png")),
+            &format!("SPHERIC Test 2 ({stem}): water gauges"),
+            "t (s)",
+            "h (m)",
+            &series,
+        )?;
+    }
+    let fig = serde_json::Value::Object(figures);
+    std::fs::write(
+        out.join("spheric.json"),
+        serde_json::to_string_pretty(&fig)?,
+    )?;
+    println!("{fig:#}");
+    Ok(())
+}

@@ -1,18 +1,40 @@
-//! Line/point plots to PNG with plotters.
+//! Line/point plots to PNG with plotters (bitmap backend, DejaVu Sans read at run time).
 
-use anyhow::{anyhow, Context, Result};
 use plotters::prelude::*;
 use std::path::Path;
 
+pub use plotters::style::RGBColor;
+
+/// A plot that could not be drawn or written.
+#[derive(Debug, thiserror::Error)]
+#[error("plot: {0}")]
+pub struct PlotError(pub String);
+
+type Result<T> = std::result::Result<T, PlotError>;
+
+fn anyhow(msg: String) -> PlotError {
+    PlotError(msg)
+}
+
+impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for PlotError {
+    fn from(e: DrawingAreaErrorKind<E>) -> Self {
+        PlotError(e.to_string())
+    }
+}
+
 /// One data series.
 pub struct Series {
+    /// Legend text.
     pub name: String,
+    /// (x, y) points in drawing order.
     pub points: Vec<(f64, f64)>,
     /// Draw markers instead of a line (reference data).
     pub markers: bool,
+    /// Line or marker colour.
     pub color: RGBColor,
 }
 
+/// Colours for successive series.
 pub const PALETTE: [RGBColor; 6] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
@@ -32,10 +54,13 @@ pub fn init_font() -> Result<()> {
     let path = candidates
         .iter()
         .find(|p| Path::new(p).exists())
-        .ok_or_else(|| anyhow!("no DejaVuSans.ttf found (apt-get install fonts-dejavu-core)"))?;
-    let bytes: &'static [u8] = Box::leak(std::fs::read(path)?.into_boxed_slice());
+        .ok_or_else(|| {
+            anyhow("no DejaVuSans.ttf found (apt-get install fonts-dejavu-core)".into())
+        })?;
+    let bytes = std::fs::read(path).map_err(|e| anyhow(format!("cannot read {path}: {e}")))?;
+    let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
     plotters::style::register_font("sans-serif", FontStyle::Normal, bytes)
-        .map_err(|_| anyhow!("{path} is not a usable font"))?;
+        .map_err(|_| anyhow(format!("{path} is not a usable font")))?;
     Ok(())
 }
 
@@ -52,7 +77,7 @@ pub fn plot(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[Seri
         }
     }
     if x0 > x1 {
-        return Err(anyhow!("nothing to plot for {title}"));
+        return Err(anyhow(format!("nothing to plot for {title}")));
     }
     let dy = (y1 - y0).max(1e-12) * 0.05;
     let root = BitMapBackend::new(path, (900, 560)).into_drawing_area();
@@ -92,6 +117,6 @@ pub fn plot(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[Seri
         .label_font(("sans-serif", 15))
         .draw()?;
     root.present()
-        .with_context(|| format!("cannot write {}", path.display()))?;
+        .map_err(|e| anyhow(format!("cannot write {}: {e}", path.display())))?;
     Ok(())
 }
