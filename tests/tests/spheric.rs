@@ -2,13 +2,16 @@
 //! coarse d0 = 0.05 m (CI-sized): the first impact on the box's front sensor P1 falls
 //! between 0.35 s and 0.50 s (experiment: P1 ≥ 1 kPa at 0.394 s,
 //! ../shared/reference/spheric_test2_kleefsman2005_exp.csv; the paper: about 0.42 s).
+//! Measured here: 0.479 s (the coarse front arrives late; the first-sample peak,
+//! 58 kPa against the measured 11 kPa, is not asserted).
 
 use isph_tests::case;
 
-/// α for d0 = 0.05 m, Δt = 1e-3 s from the hydrostatic preanalysis:
+/// α for d0 = 0.05 m, Δt = 1e-3 s from the hydrostatic preanalysis (the one stable α of
+/// the default sweep: p_A +1.5 %, RMS 4.2 %):
 /// `isph calibrate cases/spheric_test2.toml --set particles.d0=0.05 --set time.dt=1e-3
 /// --width 0.5 --depth 0.55` (docs/validation.md, "Hydrostatic preanalysis").
-const ALPHA_D0_0P05: &str = "ppe.alpha=0.1";
+const ALPHA_D0_0P05: &str = "ppe.alpha=0.3";
 
 #[test]
 fn spheric_test2_first_impact_on_p1_coarse() {
