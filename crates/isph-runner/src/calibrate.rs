@@ -49,10 +49,12 @@ impl CalibrateOptions {
     pub fn default_alphas() -> Vec<f64> {
         let mut a = vec![0.0];
         for e in -5..=0 {
-            let d = 10f64.powi(e);
+            // Parsed from decimal text, so that 3e-5 is the double nearest to 3e-5
+            // (3.0 * 1e-5 is not).
+            let d: f64 = format!("1e{e}").parse().unwrap_or(10f64.powi(e));
             a.push(d);
             if e < 0 {
-                a.push(3.0 * d);
+                a.push(format!("3e{e}").parse().unwrap_or(3.0 * d));
             }
         }
         a
@@ -477,21 +479,8 @@ pub fn still_tank(case: &Case, o: &CalibrateOptions) -> Result<Case, CalibrateEr
     Ok(c)
 }
 
-fn run_one(text: &str, alpha: f64, o: &CalibrateOptions, p_exact: f64, depth: f64) -> AlphaRun {
-    let mut run = AlphaRun {
-        alpha,
-        error: None,
-        t_reached: 0.0,
-        lost: 0,
-        p_mean: f64::NAN,
-        p_error_percent: f64::NAN,
-        p_rms_percent: f64::NAN,
-        wall_density_error_percent: f64::NAN,
-        kinetic_energy_mean: f64::NAN,
-        cg_iterations_mean: f64::NAN,
-        history: Vec::new(),
-        stable: false,
-    };
+fn run_one(text: &str, alpha: f64, o: &CalibrateOptions, p_exact: f64) -> AlphaRun {
+    let mut run = not_run(alpha);
     let mut c = match Component::from_toml(text, &[format!("ppe.alpha={alpha}")]) {
         Ok(c) => c,
         Err(e) => {
@@ -529,8 +518,8 @@ fn run_one(text: &str, alpha: f64, o: &CalibrateOptions, p_exact: f64, depth: f6
         run.history.push((t, p));
         if t >= t_from - 1e-9 {
             let (we, k) = match c.particles() {
-                ParticleView::D2(p) => wall_and_ke(p, m, d0, o.width, depth - 3.0 * h),
-                ParticleView::D3(p) => wall_and_ke(p, m, d0, o.width, depth - 3.0 * h),
+                ParticleView::D2(p) => wall_and_ke(p, m, d0, o.width, o.depth - 3.0 * h),
+                ParticleView::D3(p) => wall_and_ke(p, m, d0, o.width, o.depth - 3.0 * h),
             };
             wall_err += we;
             ke += k;
@@ -653,7 +642,7 @@ pub fn calibrate(
                     if k >= o.alphas.len() {
                         break;
                     }
-                    let r = pool.install(|| run_one(&text, o.alphas[k], o, p_exact, o.depth));
+                    let r = pool.install(|| run_one(&text, o.alphas[k], o, p_exact));
                     progress(&r);
                     slots.lock().unwrap_or_else(|p| p.into_inner())[k] = Some(r);
                 }
@@ -679,10 +668,11 @@ pub fn calibrate(
     })
 }
 
-fn failed(alpha: f64, why: &str) -> AlphaRun {
+/// A run with no figures yet.
+fn not_run(alpha: f64) -> AlphaRun {
     AlphaRun {
         alpha,
-        error: Some(why.to_string()),
+        error: None,
         t_reached: 0.0,
         lost: 0,
         p_mean: f64::NAN,
@@ -696,6 +686,13 @@ fn failed(alpha: f64, why: &str) -> AlphaRun {
     }
 }
 
+fn failed(alpha: f64, why: &str) -> AlphaRun {
+    AlphaRun {
+        error: Some(why.to_string()),
+        ..not_run(alpha)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -706,6 +703,8 @@ mod tests {
         assert_eq!(a.len(), 12);
         assert_eq!(a[0], 0.0);
         assert_eq!(a[1], 1e-5);
+        assert_eq!(a[2], 3e-5);
+        assert_eq!(a[10], 0.3);
         assert_eq!(*a.last().unwrap(), 1.0);
         assert!(a.windows(2).all(|w| w[0] < w[1]));
     }

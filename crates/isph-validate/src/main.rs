@@ -733,11 +733,17 @@ fn report_zhou(out: &Path, reference: &Path) -> Result<()> {
             lv.push((r[0], s / 3.0));
         }
         let t_last = lv.last().map(|p| p.0).unwrap_or(0.0);
+        // When the surge front reaches the right wall (within 1 cm).
+        let front_at_wall = col(&names, &rows, "front")?
+            .into_iter()
+            .find(|p| p.1 >= 3.21)
+            .map(|p| p.0 * ts);
         let pct = |a: f64, b: f64| 100.0 * (a - b) / b;
         figures.insert(
             stem.clone(),
             serde_json::json!({
                 "t_end": t_last,
+                "front_at_wall_t_nd": front_at_wall,
                 "impact_t_nd": i,
                 "impact_error_t_nd": i.zip(ri).map(|(a, b)| a - b),
                 "impact_error_s": i.zip(ri).map(|(a, b)| (a - b) / ts),
