@@ -710,6 +710,46 @@ mod tests {
     }
 
     #[test]
+    fn bad_options_are_errors_naming_the_option() {
+        let src = "name = \"x\"\ndimension = 2\n[particles]\nd0 = 0.02\n[time]\nend = 1.0\n[tank]\nmin = [0.0, 0.0]\nmax = [1.0, 1.0]\n[[water]]\nmin = [0.0, 0.0]\nmax = [1.0, 0.5]\n";
+        let case = isph_case::load_str(src, &[]).expect("case").case;
+        let quiet = |_: &AlphaRun| {};
+        for (o, word) in [
+            (
+                CalibrateOptions {
+                    alphas: vec![0.0, -1.0],
+                    ..Default::default()
+                },
+                "alphas",
+            ),
+            (
+                CalibrateOptions {
+                    alphas: vec![f64::NAN],
+                    ..Default::default()
+                },
+                "alphas",
+            ),
+            (
+                CalibrateOptions {
+                    width: 0.0,
+                    ..Default::default()
+                },
+                "width",
+            ),
+            (
+                CalibrateOptions {
+                    parallel: 0,
+                    ..Default::default()
+                },
+                "parallel",
+            ),
+        ] {
+            let e = calibrate(&case, &o, &quiet).expect_err("invalid options");
+            assert!(e.to_string().contains(word), "{word}: {e}");
+        }
+    }
+
+    #[test]
     fn still_tank_rejects_sideways_gravity() {
         let src = "name = \"x\"\ndimension = 2\n[constants]\ngravity = [1.0, -9.81]\n[particles]\nd0 = 0.02\n[time]\nend = 1.0\n[tank]\nmin = [0.0, 0.0]\nmax = [1.0, 1.0]\n[[water]]\nmin = [0.0, 0.0]\nmax = [1.0, 0.5]\n";
         let case = isph_case::load_str(src, &[]).unwrap().case;
