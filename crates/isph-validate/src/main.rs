@@ -231,6 +231,21 @@ fn run_case(text: &str, set: &[String], h: f64, out: &Path, name: &str) -> Resul
     Ok((names, rows, error, lost))
 }
 
+/// The `PREFIX*.csv` run files in `out`, sorted by name.
+fn runs_with_prefix(out: &Path, prefix: &str) -> Result<Vec<PathBuf>> {
+    let mut runs: Vec<PathBuf> = std::fs::read_dir(out)?
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .filter(|p| {
+            p.extension().is_some_and(|x| x == "csv")
+                && p.file_stem()
+                    .is_some_and(|s| s.to_string_lossy().starts_with(prefix))
+        })
+        .collect();
+    runs.sort();
+    Ok(runs)
+}
+
 fn col(names: &[String], rows: &[Vec<f64>], name: &str) -> Result<Vec<(f64, f64)>> {
     let k = names
         .iter()
@@ -486,16 +501,7 @@ fn report(out: &Path, reference: &Path) -> Result<()> {
     let mut fronts = Vec::new();
     let mut levels = Vec::new();
     let mut sweep = Vec::new();
-    let mut entries: Vec<_> = std::fs::read_dir(out)?
-        .filter_map(|e| e.ok())
-        .map(|e| e.path())
-        .filter(|p| {
-            p.extension().is_some_and(|x| x == "csv")
-                && p.file_stem()
-                    .is_some_and(|s| s.to_string_lossy().starts_with("dam_break_alpha_"))
-        })
-        .collect();
-    entries.sort();
+    let entries = runs_with_prefix(out, "dam_break_alpha_")?;
     for (k, path) in entries.iter().enumerate() {
         let stem = path
             .file_stem()
@@ -645,16 +651,7 @@ fn report_zhou(out: &Path, reference: &Path) -> Result<()> {
     let (hh, g, rho): (f64, f64, f64) = (0.6, 9.81, 1000.0);
     let ts = (g / hh).sqrt();
     let pn = rho * g * hh;
-    let mut entries: Vec<PathBuf> = std::fs::read_dir(out)?
-        .filter_map(|e| e.ok())
-        .map(|e| e.path())
-        .filter(|p| {
-            p.extension().is_some_and(|x| x == "csv")
-                && p.file_stem()
-                    .is_some_and(|s| s.to_string_lossy().starts_with("zhou_"))
-        })
-        .collect();
-    entries.sort();
+    let entries = runs_with_prefix(out, "zhou_")?;
     if entries.is_empty() {
         return Ok(());
     }
@@ -797,16 +794,7 @@ fn report_zhou(out: &Path, reference: &Path) -> Result<()> {
 /// ≥ 0.02 m.
 fn report_spheric(out: &Path, reference: &Path) -> Result<()> {
     use plot::{Series, PALETTE};
-    let mut entries: Vec<PathBuf> = std::fs::read_dir(out)?
-        .filter_map(|e| e.ok())
-        .map(|e| e.path())
-        .filter(|p| {
-            p.extension().is_some_and(|x| x == "csv")
-                && p.file_stem()
-                    .is_some_and(|s| s.to_string_lossy().starts_with("spheric_d0_"))
-        })
-        .collect();
-    entries.sort();
+    let entries = runs_with_prefix(out, "spheric_d0_")?;
     if entries.is_empty() {
         return Ok(());
     }
