@@ -30,22 +30,16 @@ fn one<const D: usize>(label: &str, case: &isph_case::LoadedCase, steps: u64) ->
     }
     let wall = started.elapsed().as_secs_f64();
     let t1 = solver.phase_times();
-    let ph = [
-        t1.neighbours - t0.neighbours,
-        t1.assembly - t0.assembly,
-        t1.cg - t0.cg,
-        t1.other - t0.other,
-    ];
-    let tot: f64 = ph.iter().sum::<f64>().max(1e-12);
+    let ph = t1.shares_since(&t0);
     println!(
         "{label:<34} N = {n:>8}  {:>10.3e} particle-steps/s  CG {:>6.1} it/step  \
          split: neighbours {:>4.1}% assembly {:>4.1}% cg {:>4.1}% other {:>4.1}%  peak RSS {}",
         n as f64 * steps as f64 / wall,
         cg as f64 / steps as f64,
-        100.0 * ph[0] / tot,
-        100.0 * ph[1] / tot,
-        100.0 * ph[2] / tot,
-        100.0 * ph[3] / tot,
+        ph[0],
+        ph[1],
+        ph[2],
+        ph[3],
         peak_rss_mib()
             .map(|m| format!("{m:.0} MiB"))
             .unwrap_or_else(|| "n/a".into()),
@@ -125,13 +119,7 @@ fn compare<const D: usize>(
         }
         let wall = started.elapsed().as_secs_f64();
         let t1 = solver.phase_times();
-        let ph = [
-            t1.neighbours - t0.neighbours,
-            t1.assembly - t0.assembly,
-            t1.cg - t0.cg,
-            t1.other - t0.other,
-        ];
-        let tot: f64 = ph.iter().sum::<f64>().max(1e-12);
+        let ph = t1.shares_since(&t0);
         let per_sim_s = wall / sim;
         let ratio = base.map(|b: f64| b / per_sim_s).unwrap_or(1.0);
         base.get_or_insert(per_sim_s);
@@ -143,10 +131,10 @@ fn compare<const D: usize>(
              cg {:.1}% other {:.1}%  SpMV {:.2} GB/s  peak RSS {}",
             n as f64 * steps as f64 / wall,
             cg as f64 / steps as f64,
-            100.0 * ph[0] / tot,
-            100.0 * ph[1] / tot,
-            100.0 * ph[2] / tot,
-            100.0 * ph[3] / tot,
+            ph[0],
+            ph[1],
+            ph[2],
+            ph[3],
             bytes / spmv / 1e9,
             peak_rss_mib()
                 .map(|m| format!("{m:.0} MiB"))

@@ -41,6 +41,21 @@ pub struct PhaseTimes {
     pub other: f64,
 }
 
+impl PhaseTimes {
+    /// Shares (%) of neighbours, assembly, CG and other in the time spent since
+    /// `earlier` (a reading of the same solver).
+    pub fn shares_since(&self, earlier: &PhaseTimes) -> [f64; 4] {
+        let ph = [
+            self.neighbours - earlier.neighbours,
+            self.assembly - earlier.assembly,
+            self.cg - earlier.cg,
+            self.other - earlier.other,
+        ];
+        let tot: f64 = ph.iter().sum::<f64>().max(1e-12);
+        ph.map(|t| 100.0 * t / tot)
+    }
+}
+
 /// The mutable state of a run: everything that save/restore must carry.
 #[derive(Debug, Clone, PartialEq)]
 pub struct State<const D: usize> {

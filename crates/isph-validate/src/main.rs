@@ -231,6 +231,12 @@ fn run_case(text: &str, set: &[String], h: f64, out: &Path, name: &str) -> Resul
     Ok((names, rows, error, lost))
 }
 
+/// Write a figures JSON file (pretty-printed).
+fn write_figures(path: &Path, fig: &serde_json::Value) -> Result<()> {
+    std::fs::write(path, serde_json::to_string_pretty(fig)?)
+        .with_context(|| format!("cannot write {}", path.display()))
+}
+
 /// The `PREFIX*.csv` run files in `out`, sorted by name.
 fn runs_with_prefix(out: &Path, prefix: &str) -> Result<Vec<PathBuf>> {
     let mut runs: Vec<PathBuf> = std::fs::read_dir(out)?
@@ -330,10 +336,7 @@ fn main() -> Result<()> {
                 "lost": lost,
                 "error": error,
             });
-            std::fs::write(
-                cli.out.join("hydrostatic.json"),
-                serde_json::to_string_pretty(&fig)?,
-            )?;
+            write_figures(&cli.out.join("hydrostatic.json"), &fig)?;
             println!("{fig:#}");
         }
         Cmd::DamBreak {
@@ -628,10 +631,7 @@ fn report(out: &Path, reference: &Path) -> Result<()> {
         )?;
     }
     let fig = serde_json::Value::Object(figures);
-    std::fs::write(
-        out.join("dam_break.json"),
-        serde_json::to_string_pretty(&fig)?,
-    )?;
+    write_figures(&out.join("dam_break.json"), &fig)?;
     println!("{fig:#}");
     if !out.join("hydrostatic.csv").exists() && entries.is_empty() {
         bail!("no runs in {}", out.display());
@@ -782,7 +782,7 @@ fn report_zhou(out: &Path, reference: &Path) -> Result<()> {
         &series,
     )?;
     let fig = serde_json::Value::Object(figures);
-    std::fs::write(out.join("zhou.json"), serde_json::to_string_pretty(&fig)?)?;
+    write_figures(&out.join("zhou.json"), &fig)?;
     println!("{fig:#}");
     Ok(())
 }
@@ -925,10 +925,7 @@ fn report_spheric(out: &Path, reference: &Path) -> Result<()> {
         )?;
     }
     let fig = serde_json::Value::Object(figures);
-    std::fs::write(
-        out.join("spheric.json"),
-        serde_json::to_string_pretty(&fig)?,
-    )?;
+    write_figures(&out.join("spheric.json"), &fig)?;
     println!("{fig:#}");
     Ok(())
 }
