@@ -181,7 +181,7 @@ pub fn bench(cases: &Path, steps: u64, threads: usize) -> Result<()> {
             "hydrostatic_3d.toml",
             &["particles.d0=0.02", "time.dt=2e-4"],
         )?,
-        steps / 4,
+        (steps / 4).max(1),
     )?;
     Ok(())
 }
