@@ -7,10 +7,13 @@
 //! cost. The prolongation is piecewise constant and the coarse operators are Galerkin,
 //! A_c = Pᵀ A P. One application is a symmetric V(1,1) cycle with damped-Jacobi
 //! smoothing and a dense Cholesky solve on the coarsest level, so it is an SPD
-//! preconditioner for CG. Setup runs every step (the matrix changes); every loop has
+//! preconditioner for CG. The cycle's two fine-level products use a compact f32 copy
+//! of the fine matrix (nonzero couplings only); the CG's own product stays in f64, so
+//! the converged pressure is that of the f64 system. Setup runs every step (the matrix changes); every loop has
 //! a fixed order, so the result does not depend on the thread count, and all buffers
 //! are kept, so nothing is allocated once they have grown.
 
+use crate::neighbours::par_rows_mut;
 use crate::pcg::CsrMatrix;
 use rayon::prelude::*;
 
@@ -57,6 +60,10 @@ pub struct Amg {
     chol: Vec<f64>,
     chol_ok: bool,
     fine_r: Vec<f64>,
+    /// The fine matrix's nonzero off-diagonal couplings as (column, f32 value), row
+    /// offsets in `fine_start`: the smoother's copy of `a` (see `Amg::compact_fine`).
+    fine_start: Vec<usize>,
+    fine_ent: Vec<(u32, f32)>,
 }
 
 impl Amg {
@@ -151,6 +158,9 @@ impl Amg {
             }
         }
         self.depth = depth;
+        if depth > 0 {
+            self.compact_fine(a);
+        }
         // Dense Cholesky of the coarsest operator.
         self.chol_ok = false;
         if let Some(l) = self.levels[..depth].last() {
@@ -167,6 +177,54 @@ impl Amg {
         }
     }
 
+    /// The V-cycle's copy of the fine matrix: only its nonzero couplings, values in
+    /// f32 (8 instead of 12 bytes per coupling, and the zero couplings of the
+    /// neighbour-list storage skipped), so the two fine products of a cycle move fewer
+    /// bytes. The cycle stays a fixed symmetric operator, so CG still converges to its
+    /// tolerance on the exact f64 system: the rounding changes the preconditioner,
+    /// never the solution.
+    fn compact_fine(&mut self, a: &CsrMatrix<'_>) {
+        let n = a.diag.len();
+        self.fine_start.resize(n + 1, 0);
+        // Row lengths into fine_start[1..], then the prefix sum.
+        self.fine_start[1..]
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(i, len)| {
+                *len = a.coef[a.start[i]..a.start[i + 1]]
+                    .iter()
+                    .filter(|c| **c != 0.0)
+                    .count();
+            });
+        self.fine_start[0] = 0;
+        for i in 0..n {
+            self.fine_start[i + 1] += self.fine_start[i];
+        }
+        self.fine_ent.resize(self.fine_start[n], (0, 0.0));
+        par_rows_mut(&self.fine_start, &mut self.fine_ent, &|i, row| {
+            let ks = a.start[i]..a.start[i + 1];
+            let nz = a.col[ks.clone()]
+                .iter()
+                .zip(&a.coef[ks])
+                .filter(|(_, c)| **c != 0.0);
+            for (e, (&j, &c)) in row.iter_mut().zip(nz) {
+                *e = (j, c as f32);
+            }
+        });
+    }
+
+    /// q = Ã x with the f32 copy of the fine matrix (diagonal in f64).
+    fn fine_apply(&self, diag: &[f64], x: &[f64], q: &mut [f64]) {
+        let (st, ent) = (&self.fine_start, &self.fine_ent);
+        q.par_iter_mut().enumerate().for_each(|(i, qi)| {
+            let mut acc = diag[i] * x[i];
+            for &(j, c) in &ent[st[i]..st[i + 1]] {
+                acc -= f64::from(c) * x[j as usize];
+            }
+            *qi = acc;
+        });
+    }
+
     /// z = M⁻¹ r: one V(1,1) cycle (Jacobi where there is no hierarchy).
     pub fn apply(&mut self, a: &CsrMatrix<'_>, r: &[f64], z: &mut [f64]) {
         let n = r.len();
@@ -180,8 +238,10 @@ impl Amg {
         z.par_iter_mut()
             .enumerate()
             .for_each(|(i, zi)| *zi = OMEGA * r[i] / a.diag[i]);
-        self.fine_r.resize(n, 0.0);
-        a.apply(z, &mut self.fine_r);
+        let mut fr = std::mem::take(&mut self.fine_r);
+        fr.resize(n, 0.0);
+        self.fine_apply(a.diag, z, &mut fr);
+        self.fine_r = fr;
         self.fine_r
             .par_iter_mut()
             .enumerate()
@@ -207,7 +267,9 @@ impl Amg {
             }
         });
         // Post-smoothing.
-        a.apply(z, &mut self.fine_r);
+        let mut fr = std::mem::take(&mut self.fine_r);
+        self.fine_apply(a.diag, z, &mut fr);
+        self.fine_r = fr;
         let fr = &self.fine_r;
         z.par_iter_mut()
             .enumerate()
