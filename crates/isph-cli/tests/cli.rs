@@ -59,6 +59,27 @@ fn run_writes_probes_summary_and_frames() {
     assert!((rows[5][0] - 0.01).abs() < 1e-9);
     // The front starts at the column's face, x = 0.2 m.
     assert!((rows[0][1] - 0.2).abs() < 1e-9);
+    // The split tank's wall loads, at the probe times: the collapsing column presses
+    // on the floor (−y) and on the left wall (−x); the surge has not reached the right.
+    let loads = std::fs::read_to_string(out.join("loads.csv")).unwrap();
+    let mut lines = loads.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "t,tank.bottom.fx,tank.bottom.fy,tank.bottom.mz,tank.left.fx,tank.left.fy,\
+         tank.left.mz,tank.right.fx,tank.right.fy,tank.right.mz"
+    );
+    let lrows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(lrows.len(), 6);
+    let last = &lrows[5];
+    assert!(
+        last[2] < 0.0 && last[4] < 0.0,
+        "floor {} left {}",
+        last[2],
+        last[4]
+    );
+    assert_eq!(last[7], 0.0, "nothing on the right wall yet");
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     for key in [

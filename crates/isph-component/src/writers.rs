@@ -61,6 +61,92 @@ impl Plugin for ProbeCsvWriter {
     }
 }
 
+/// Writes `loads.csv`: column `t`, then per body (in index order) its force and moment
+/// of the last solver step, as in [`Outputs::loads`]: `NAME.fx`, `NAME.fy`, `NAME.mz`
+/// in 2D (N/m and N m/m, per metre of span), `NAME.fx` … `NAME.fz`, `NAME.mx` …
+/// `NAME.mz` in 3D (N and N m), moments about the body's current reference point.
+/// Rows at t = 0 and after every step that reaches a multiple of the interval (and at
+/// the end time), like [`ProbeCsvWriter`].
+pub struct LoadsCsvWriter {
+    path: PathBuf,
+    interval: f64,
+    next: u64,
+    csv: Option<ProbeCsv>,
+    row: Vec<f64>,
+}
+
+impl LoadsCsvWriter {
+    /// Write to `path` every `interval` seconds of simulated time.
+    pub fn new(path: PathBuf, interval: f64) -> Self {
+        Self {
+            path,
+            interval,
+            next: 1,
+            csv: None,
+            row: Vec::new(),
+        }
+    }
+
+    fn write(&mut self, meta: &Metadata, out: &Outputs) -> Result<(), PluginError> {
+        self.row.clear();
+        for l in &out.loads {
+            if meta.dimension == 2 {
+                self.row.extend([l.force[0], l.force[1], l.moment[2]]);
+            } else {
+                self.row.extend(l.force);
+                self.row.extend(l.moment);
+            }
+        }
+        let csv = self.csv.as_mut().ok_or("not initialized")?;
+        csv.write_row(out.time, &self.row)?;
+        Ok(())
+    }
+}
+
+impl Plugin for LoadsCsvWriter {
+    fn name(&self) -> &str {
+        "loads_csv"
+    }
+    fn initialize(
+        &mut self,
+        meta: &Metadata,
+        out: &Outputs,
+        _: ParticleView<'_>,
+    ) -> Result<(), PluginError> {
+        let comps: &[&str] = if meta.dimension == 2 {
+            &["fx", "fy", "mz"]
+        } else {
+            &["fx", "fy", "fz", "mx", "my", "mz"]
+        };
+        let names: Vec<String> = meta
+            .bodies
+            .iter()
+            .flat_map(|b| comps.iter().map(move |c| format!("{}.{c}", b.name)))
+            .collect();
+        let names: Vec<&str> = names.iter().map(String::as_str).collect();
+        self.csv = Some(ProbeCsv::create(&self.path, &names)?);
+        self.row.reserve(names.len());
+        self.write(meta, out)
+    }
+    fn after_step(
+        &mut self,
+        meta: &Metadata,
+        out: &Outputs,
+        _: ParticleView<'_>,
+    ) -> Result<(), PluginError> {
+        let tol = 1e-9 * self.interval;
+        let due =
+            out.time >= self.next as f64 * self.interval - tol || out.time >= meta.end_time - tol;
+        if due {
+            self.write(meta, out)?;
+            while self.next as f64 * self.interval <= out.time + tol {
+                self.next += 1;
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Writes VTK PolyData frames `frames/frame_NNNNN.vtp` and the `frames.pvd` collection
 /// at t = 0 and every `interval` seconds.
 pub struct VtpFrameWriter {

@@ -1,9 +1,10 @@
 //! Cell-linked-list neighbour search with particles kept sorted by cell.
 //!
-//! The cell size equals the kernel support 3h, so the neighbours of a particle lie in
-//! its own cell and the 3^D − 1 cells around it. Because the particle arrays are sorted
-//! by cell (x fastest), the three cells along x of every (y, z) row are one contiguous
-//! index range. The neighbour list is compressed sparse rows (CSR): `start[i]..start[i+1]`
+//! The cell size is half the kernel support 3h, so the neighbours of a particle lie in
+//! the (2·2 + 1)^D block of cells around its own: that block covers (7.5h)^D instead of
+//! the (9h)^D of support-sized cells, 31 % fewer distance tests in 2D and 42 % fewer in
+//! 3D for the same neighbours. Because the particle arrays are sorted by cell (x
+//! fastest), the five cells along x of every (y, z) row are one contiguous index range. The neighbour list is compressed sparse rows (CSR): `start[i]..start[i+1]`
 //! indexes `j` and the gradient factor `F(r_ij) = (dW/dr)/r`.
 
 use crate::kernel::QuinticSpline;
@@ -22,9 +23,14 @@ pub struct Grid<const D: usize> {
     pub cell_start: Vec<u32>,
 }
 
+/// Cells per support length: a neighbour is at most this many cells away.
+const REACH: usize = 2;
+
 impl<const D: usize> Grid<D> {
-    /// Grid of cell size `cell` (m) covering `domain`.
-    pub fn new(domain: &Aabb<D>, cell: f64) -> Self {
+    /// Grid for neighbours within `support` (m) covering `domain`: cells of
+    /// `support / 2`.
+    pub fn new(domain: &Aabb<D>, support: f64) -> Self {
+        let cell = support / REACH as f64;
         let mut dims = [1usize; D];
         let mut strides = [1usize; D];
         let mut s = 1usize;
@@ -70,22 +76,23 @@ impl<const D: usize> Grid<D> {
     /// Visit the contiguous particle index ranges of the cells around cell coordinates `c`.
     #[inline]
     pub fn for_each_range(&self, c: &[usize; D], mut f: impl FnMut(usize, usize)) {
-        // Iterate over the 3^(D-1) rows orthogonal to x.
-        let rows = 3usize.pow(D as u32 - 1);
+        // Iterate over the (2 REACH + 1)^(D-1) rows orthogonal to x.
+        const W: usize = 2 * REACH + 1;
+        let rows = W.pow(D as u32 - 1);
         'rows: for r in 0..rows {
             let mut cc = *c;
             let mut rr = r;
             for k in 1..D {
-                let off = (rr % 3) as isize - 1;
-                rr /= 3;
+                let off = (rr % W) as isize - REACH as isize;
+                rr /= W;
                 let v = c[k] as isize + off;
                 if v < 0 || v >= self.dims[k] as isize {
                     continue 'rows;
                 }
                 cc[k] = v as usize;
             }
-            let x_lo = c[0].saturating_sub(1);
-            let x_hi = (c[0] + 1).min(self.dims[0] - 1);
+            let x_lo = c[0].saturating_sub(REACH);
+            let x_hi = (c[0] + REACH).min(self.dims[0] - 1);
             cc[0] = x_lo;
             let lo = self.linear(&cc);
             cc[0] = x_hi;

@@ -7,7 +7,7 @@ pub mod calibrate;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use isph_case::LoadedCase;
-use isph_component::writers::{ProbeCsvWriter, VtpFrameWriter};
+use isph_component::writers::{LoadsCsvWriter, ProbeCsvWriter, VtpFrameWriter};
 use isph_component::{Component, ComponentError, PluginFactory};
 use isph_io::{ProbeInfo, Summary};
 use std::path::{Path, PathBuf};
@@ -86,7 +86,8 @@ pub struct Stats {
 /// Run a loaded case to its end time through the component, with the probe-CSV and
 /// VTK-frame writers as plugins after the case's own `[[plugins]]` (those of a kind
 /// the component does not build itself come from `factories`), writing
-/// `out/probes.csv`, `out/summary.json` and the frames. The component couples at every
+/// `out/probes.csv`, `out/loads.csv` (when the case has bodies), `out/summary.json` and
+/// the frames. The component couples at every
 /// probe and frame time. `threads` is only recorded in the summary: the caller
 /// installs the thread pool.
 ///
@@ -112,6 +113,12 @@ pub fn run(
         out.join("probes.csv"),
         probe_dt,
     )))?;
+    if !comp.metadata().bodies.is_empty() {
+        comp.add_plugin(Box::new(LoadsCsvWriter::new(
+            out.join("loads.csv"),
+            probe_dt,
+        )))?;
+    }
     if let Some(f) = frame_dt {
         comp.add_plugin(Box::new(VtpFrameWriter::new(out.to_path_buf(), f)))?;
     }
