@@ -10,7 +10,8 @@
 //! preconditioner for CG. The cycle's two fine-level products use a compact f32 copy
 //! of the fine matrix (nonzero couplings only); the CG's own product stays in f64, so
 //! the converged pressure is that of the f64 system. Setup runs every step (the matrix changes); every loop has
-//! a fixed order, so the result does not depend on the thread count, and all buffers
+//! a fixed order (the Galerkin products build fixed chunks of rows in parallel), so the
+//! result does not depend on the thread count, and all buffers
 //! are kept, so nothing is allocated once they have grown.
 
 use crate::neighbours::par_rows_mut;
@@ -54,9 +55,8 @@ pub struct Amg {
     /// Level ℓ node → level ℓ+1 node, for ℓ ≥ 1 (index ℓ − 1).
     parents: Vec<Vec<u32>>,
     order: Vec<([i64; 3], u32)>,
-    marker: Vec<u32>,
-    acc: Vec<f64>,
-    touched: Vec<u32>,
+    /// Scratch of the Galerkin products, one per fixed row chunk.
+    chunks: Vec<RowChunk>,
     chol: Vec<f64>,
     chol_ok: bool,
     fine_r: Vec<f64>,
@@ -94,19 +94,12 @@ impl Amg {
         );
         let mut depth = 0;
         if self.order.len() > COARSEST {
-            self.order.sort_unstable();
+            self.order.par_sort_unstable();
             if self.levels.is_empty() {
                 self.levels.push(Level::default());
             }
             group(&self.order, &mut self.levels[0], &mut self.fine_parent);
-            galerkin_fine(
-                a,
-                &self.fine_parent,
-                &mut self.levels[0],
-                &mut self.marker,
-                &mut self.acc,
-                &mut self.touched,
-            );
+            galerkin_fine(a, &self.fine_parent, &mut self.levels[0], &mut self.chunks);
             depth = 1;
             while depth < MAX_LEVELS && self.levels[depth - 1].n > COARSEST {
                 let (done, rest) = self.levels.split_at_mut(depth);
@@ -118,7 +111,7 @@ impl Amg {
                         .enumerate()
                         .map(|(i, k)| ([k[0] >> 1, k[1] >> 1, k[2] >> 1], i as u32)),
                 );
-                self.order.sort_unstable();
+                self.order.par_sort_unstable();
                 let mut next = if rest.is_empty() {
                     Level::default()
                 } else {
@@ -141,14 +134,7 @@ impl Amg {
                     }
                     break;
                 }
-                galerkin_coarse(
-                    fine,
-                    parent,
-                    &mut next,
-                    &mut self.marker,
-                    &mut self.acc,
-                    &mut self.touched,
-                );
+                galerkin_coarse(fine, parent, &mut next, &mut self.chunks);
                 if rest.is_empty() {
                     self.levels.push(next);
                 } else {
@@ -309,36 +295,52 @@ impl Amg {
             let (head, tail) = self.levels.split_at_mut(d + 1);
             let (f, c) = (&head[d], &mut tail[0]);
             c.b.resize(c.n, 0.0);
-            for (cn, b) in c.b.iter_mut().enumerate() {
-                *b = c.members[c.mstart[cn]..c.mstart[cn + 1]]
-                    .iter()
-                    .map(|&i| f.r[i as usize])
-                    .sum();
-            }
+            let (ms, mem) = (&c.mstart, &c.members);
+            c.b.par_iter_mut()
+                .with_min_len(MIN_ROWS)
+                .enumerate()
+                .for_each(|(cn, b)| {
+                    *b = mem[ms[cn]..ms[cn + 1]]
+                        .iter()
+                        .map(|&i| f.r[i as usize])
+                        .sum();
+                });
         }
         self.cycle(d + 1);
         let (head, tail) = self.levels.split_at_mut(d + 1);
         let (f, c) = (&mut head[d], &tail[0]);
         let parent = &self.parents[d];
-        for (i, x) in f.x.iter_mut().enumerate() {
-            *x += c.x[parent[i] as usize];
-        }
+        f.x.par_iter_mut()
+            .with_min_len(MIN_ROWS)
+            .enumerate()
+            .for_each(|(i, x)| *x += c.x[parent[i] as usize]);
         residual(f);
-        for i in 0..f.n {
-            f.x[i] += OMEGA * f.r[i] / f.diag[i];
-        }
+        let (r, diag) = (&f.r, &f.diag);
+        f.x.par_iter_mut()
+            .with_min_len(MIN_ROWS)
+            .enumerate()
+            .for_each(|(i, x)| *x += OMEGA * r[i] / diag[i]);
     }
 }
 
 /// r = b − A x on a coarse level.
+/// Rows per rayon task on the coarse levels (the small ones stay on one thread).
+const MIN_ROWS: usize = 2048;
+
+/// r = b − A x on a coarse level (rows in parallel; each row sums in a fixed order).
 fn residual(l: &mut Level) {
-    for i in 0..l.n {
-        let mut acc = l.diag[i] * l.x[i];
-        for k in l.start[i]..l.start[i + 1] {
-            acc += l.val[k] * l.x[l.col[k] as usize];
-        }
-        l.r[i] = l.b[i] - acc;
-    }
+    let (diag, x, start, col, val, b) = (&l.diag, &l.x, &l.start, &l.col, &l.val, &l.b);
+    l.r[..l.n]
+        .par_iter_mut()
+        .with_min_len(MIN_ROWS)
+        .enumerate()
+        .for_each(|(i, r)| {
+            let mut acc = diag[i] * x[i];
+            for k in start[i]..start[i + 1] {
+                acc += val[k] * x[col[k] as usize];
+            }
+            *r = b[i] - acc;
+        });
 }
 
 /// One damped-Jacobi sweep on a coarse level.
@@ -368,102 +370,126 @@ fn group(order: &[([i64; 3], u32)], lvl: &mut Level, parent: &mut [u32]) {
     lvl.n = lvl.key.len();
 }
 
-/// Accumulate one coarse row from (column, value) contributions.
-fn push_row(
-    lvl: &mut Level,
-    row: usize,
-    marker: &mut [u32],
-    acc: &mut [f64],
-    touched: &mut Vec<u32>,
-) {
-    let mut d = 0.0;
-    for &c in touched.iter() {
-        let v = acc[c as usize];
-        if c as usize == row {
-            d += v;
-        } else {
-            lvl.col.push(c);
-            lvl.val.push(v);
+/// Number of fixed row chunks of the Galerkin products: each chunk builds its rows on
+/// its own scratch, so the product runs in parallel and its result does not depend on
+/// the thread count.
+const CHUNKS: usize = 16;
+
+/// Scratch of one chunk of coarse rows: a dense accumulator over the coarse nodes
+/// (`marker` is `u32::MAX` and `acc` zero outside the row being built) and the rows
+/// built so far.
+#[derive(Debug, Clone, Default)]
+struct RowChunk {
+    marker: Vec<u32>,
+    acc: Vec<f64>,
+    touched: Vec<u32>,
+    col: Vec<u32>,
+    val: Vec<f64>,
+    diag: Vec<f64>,
+    len: Vec<usize>,
+}
+
+impl RowChunk {
+    #[inline]
+    fn add(&mut self, c: u32, v: f64) {
+        if self.marker[c as usize] == u32::MAX {
+            self.marker[c as usize] = 0;
+            self.touched.push(c);
         }
-        acc[c as usize] = 0.0;
-        marker[c as usize] = u32::MAX;
+        self.acc[c as usize] += v;
     }
-    touched.clear();
-    lvl.diag.push(d);
-    lvl.start.push(lvl.col.len());
+
+    /// Store the accumulated row `row` (its diagonal apart) and clear the accumulator.
+    fn finish_row(&mut self, row: usize) {
+        let mut d = 0.0;
+        let before = self.col.len();
+        for &c in &self.touched {
+            let v = self.acc[c as usize];
+            if c as usize == row {
+                d += v;
+            } else {
+                self.col.push(c);
+                self.val.push(v);
+            }
+            self.acc[c as usize] = 0.0;
+            self.marker[c as usize] = u32::MAX;
+        }
+        self.touched.clear();
+        self.diag.push(d);
+        self.len.push(self.col.len() - before);
+    }
 }
 
-fn add(c: u32, v: f64, marker: &mut [u32], acc: &mut [f64], touched: &mut Vec<u32>) {
-    if marker[c as usize] == u32::MAX {
-        marker[c as usize] = 0;
-        touched.push(c);
-    }
-    acc[c as usize] += v;
+/// Build the rows of a coarse level with `n` nodes: `row(c, chunk)` adds the
+/// contributions of node c, chunk by chunk in parallel; then the chunks are joined in
+/// order into `lvl`.
+fn galerkin_rows(n: usize, chunks: &mut Vec<RowChunk>, row: impl Fn(usize, &mut RowChunk) + Sync) {
+    chunks.resize_with(CHUNKS, RowChunk::default);
+    chunks.par_iter_mut().enumerate().for_each(|(k, ch)| {
+        // The accumulator is all clear between rows, so growing it is enough.
+        ch.marker.resize(n, u32::MAX);
+        ch.acc.resize(n, 0.0);
+        ch.col.clear();
+        ch.val.clear();
+        ch.diag.clear();
+        ch.len.clear();
+        for c in k * n / CHUNKS..(k + 1) * n / CHUNKS {
+            row(c, ch);
+            ch.finish_row(c);
+        }
+    });
 }
 
-fn reset(lvl: &mut Level, marker: &mut Vec<u32>, acc: &mut Vec<f64>) {
+/// Join the chunks' rows into the CSR of `lvl`.
+fn join_rows(lvl: &mut Level, chunks: &[RowChunk]) {
     lvl.start.clear();
     lvl.col.clear();
     lvl.val.clear();
     lvl.diag.clear();
     lvl.start.push(0);
-    marker.clear();
-    marker.resize(lvl.n, u32::MAX);
-    acc.clear();
-    acc.resize(lvl.n, 0.0);
+    let mut s = 0;
+    for ch in chunks {
+        lvl.col.extend_from_slice(&ch.col);
+        lvl.val.extend_from_slice(&ch.val);
+        lvl.diag.extend_from_slice(&ch.diag);
+        for &l in &ch.len {
+            s += l;
+            lvl.start.push(s);
+        }
+    }
 }
 
 /// Level 1 = Pᵀ A P from the fine matrix (A_ij = −coef, rows outside the PPE dropped).
-fn galerkin_fine(
-    a: &CsrMatrix<'_>,
-    parent: &[u32],
-    lvl: &mut Level,
-    marker: &mut Vec<u32>,
-    acc: &mut Vec<f64>,
-    touched: &mut Vec<u32>,
-) {
-    reset(lvl, marker, acc);
-    for c in 0..lvl.n {
-        for &i in &lvl.members[lvl.mstart[c]..lvl.mstart[c + 1]] {
+fn galerkin_fine(a: &CsrMatrix<'_>, parent: &[u32], lvl: &mut Level, chunks: &mut Vec<RowChunk>) {
+    let (ms, mem) = (&lvl.mstart, &lvl.members);
+    galerkin_rows(lvl.n, chunks, |c, ch| {
+        for &i in &mem[ms[c]..ms[c + 1]] {
             let i = i as usize;
-            add(c as u32, a.diag[i], marker, acc, touched);
+            ch.add(c as u32, a.diag[i]);
             for k in a.start[i]..a.start[i + 1] {
                 let pj = parent[a.col[k] as usize];
                 if pj != u32::MAX && a.coef[k] != 0.0 {
-                    add(pj, -a.coef[k], marker, acc, touched);
+                    ch.add(pj, -a.coef[k]);
                 }
             }
         }
-        push_row(lvl, c, marker, acc, touched);
-    }
+    });
+    join_rows(lvl, chunks);
 }
 
 /// Level ℓ+1 = Pᵀ A_ℓ P.
-fn galerkin_coarse(
-    fine: &Level,
-    parent: &[u32],
-    lvl: &mut Level,
-    marker: &mut Vec<u32>,
-    acc: &mut Vec<f64>,
-    touched: &mut Vec<u32>,
-) {
-    reset(lvl, marker, acc);
-    for c in 0..lvl.n {
-        for &i in &lvl.members[lvl.mstart[c]..lvl.mstart[c + 1]] {
+fn galerkin_coarse(fine: &Level, parent: &[u32], lvl: &mut Level, chunks: &mut Vec<RowChunk>) {
+    let (ms, mem) = (&lvl.mstart, &lvl.members);
+    galerkin_rows(lvl.n, chunks, |c, ch| {
+        for &i in &mem[ms[c]..ms[c + 1]] {
             let i = i as usize;
-            add(c as u32, fine.diag[i], marker, acc, touched);
+            ch.add(c as u32, fine.diag[i]);
             for k in fine.start[i]..fine.start[i + 1] {
-                add(
-                    parent[fine.col[k] as usize],
-                    fine.val[k],
-                    marker,
-                    acc,
-                    touched,
-                );
+                ch.add(parent[fine.col[k] as usize], fine.val[k]);
             }
         }
-        push_row(lvl, c, marker, acc, touched);
-    }
+    });
+    join_rows(lvl, chunks);
 }
 
 /// In-place Cholesky (lower triangle) of a dense SPD m×m matrix; false if not SPD.
