@@ -9,10 +9,10 @@
 //! smoothing and a dense Cholesky solve on the coarsest level, so it is an SPD
 //! preconditioner for CG. The cycle's two fine-level products use a compact f32 copy
 //! of the fine matrix (nonzero couplings only); the CG's own product stays in f64, so
-//! the converged pressure is that of the f64 system. Setup runs every step (the matrix changes); every loop has
-//! a fixed order (the Galerkin products build fixed chunks of rows in parallel), so the
-//! result does not depend on the thread count, and all buffers
-//! are kept, so nothing is allocated once they have grown.
+//! the converged pressure is that of the f64 system. Setup runs every step (the matrix
+//! changes); every loop has a fixed order (the Galerkin products build fixed chunks of
+//! rows in parallel), so the result does not depend on the thread count, and all
+//! buffers are kept, so nothing is allocated once they have grown.
 
 use crate::neighbours::par_rows_mut;
 use crate::pcg::CsrMatrix;
