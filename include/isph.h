@@ -313,6 +313,18 @@ enum IsphStatus isph_body_index(struct IsphComponent *h, const char *name, size_
 enum IsphStatus isph_body_load(struct IsphComponent *h, size_t index, struct IsphBodyLoad *out);
 
 /*
+ Load on body `index` averaged over the last `isph_do_step` (its impulse divided by
+ the step size h; moment about the body's reference point at the end of the step):
+ the load to integrate over a coupling step. Equals `isph_body_load` right after
+ `isph_restore_state`.
+
+ @pre `index` < body count, `out` not NULL.
+ */
+enum IsphStatus isph_body_mean_load(struct IsphComponent *h,
+                                    size_t index,
+                                    struct IsphBodyLoad *out);
+
+/*
  Prescribe the rigid motion of movable body `index` for the next step.
 
  @pre `motion` not NULL, finite, unit quaternion; in 2D planar.

@@ -581,6 +581,37 @@ pub unsafe extern "C" fn isph_body_load(
     }
 }
 
+/// Load on body `index` averaged over the last `isph_do_step` (its impulse divided by
+/// the step size h; moment about the body's reference point at the end of the step):
+/// the load to integrate over a coupling step. Equals `isph_body_load` right after
+/// `isph_restore_state`.
+///
+/// @pre `index` < body count, `out` not NULL.
+#[no_mangle]
+pub unsafe extern "C" fn isph_body_mean_load(
+    h: *mut IsphComponent,
+    index: usize,
+    out: *mut IsphBodyLoad,
+) -> IsphStatus {
+    // SAFETY: handle checked inside; out checked for NULL.
+    unsafe {
+        with_live(h, "isph_body_mean_load", |c| {
+            let l = c
+                .outputs()
+                .mean_loads
+                .get(index)
+                .ok_or_else(|| (IsphStatus::UnknownName, format!("no body #{index}")))?;
+            put(
+                out,
+                IsphBodyLoad {
+                    force: l.force,
+                    moment: l.moment,
+                },
+            )
+        })
+    }
+}
+
 /// Prescribe the rigid motion of movable body `index` for the next step.
 ///
 /// @pre `motion` not NULL, finite, unit quaternion; in 2D planar.

@@ -93,13 +93,29 @@ fn compare<const D: usize>(
         "isph bench: {} {base_set:?}, {steps} steps from t = 0, {threads} threads",
         case.display()
     );
-    let configs: [(&str, &[&str]); 2] = [
-        ("baseline: Jacobi-PCG, dt 1e-4", &[]),
-        ("AMG-PCG, dt 1e-4", &["ppe.preconditioner=\"amg\""]),
+    // The fast set: AMG, CG to 1e-6, Δt × 1.5 with α × 1.5² so that α/Δt² (the
+    // relaxed source) stays the same (spec 4.4); docs/performance.md measures its front
+    // and loads against the baseline.
+    let (alpha, dt) = alpha_and_dt(case, base_set)?;
+    let fast_alpha = format!("ppe.alpha={}", alpha * 2.25);
+    let fast_dt = format!("time.dt={}", dt * 1.5);
+    let (l_base, l_amg, l_tol, l_fast) = (
+        format!("baseline: Jacobi-PCG, dt {dt:e}"),
+        format!("AMG-PCG, dt {dt:e}"),
+        format!("AMG-PCG to 1e-6, dt {dt:e}"),
+        format!("AMG-PCG to 1e-6, dt {:e}", dt * 1.5),
+    );
+    let amg = "ppe.preconditioner=\"amg\"";
+    let tol = "ppe.tolerance=1e-6";
+    let configs: [(&str, Vec<&str>); 4] = [
+        (&l_base, vec![]),
+        (&l_amg, vec![amg]),
+        (&l_tol, vec![amg, tol]),
+        (&l_fast, vec![amg, tol, &fast_dt, &fast_alpha]),
     ];
     let mut base = None;
     let mut spmvs = Vec::new();
-    for (label, set) in configs {
+    for (label, set) in &configs {
         let ov: Vec<String> = base_set
             .iter()
             .chain(set.iter())
@@ -126,7 +142,7 @@ fn compare<const D: usize>(
         let (spmv, bytes) = solver.spmv_benchmark(20);
         spmvs.push(bytes / spmv);
         println!(
-            "{label:<30} N = {n}  {per_sim_s:>8.0} s wall per simulated s (×{ratio:.2} vs baseline)  \
+            "{label:<28} N = {n}  {per_sim_s:>8.0} s wall per simulated s (×{ratio:.2} vs baseline)  \
              {:.3e} particle-steps/s  CG {:.1} it/step  split: neighbours {:.1}% assembly {:.1}% \
              cg {:.1}% other {:.1}%  SpMV {:.2} GB/s  peak RSS {}",
             n as f64 * steps as f64 / wall,
@@ -153,6 +169,13 @@ fn compare<const D: usize>(
         shares.join(" / ")
     );
     Ok(())
+}
+
+/// The case's α and Δt (s), with the overrides.
+fn alpha_and_dt(case: &Path, set: &[&str]) -> Result<(f64, f64)> {
+    let ov: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+    let lc = isph_case::load_file(case, &ov).with_context(|| case.display().to_string())?;
+    Ok((lc.ppe.alpha, lc.time.dt))
 }
 
 /// Run the standard benchmark set.

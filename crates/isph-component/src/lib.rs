@@ -112,6 +112,13 @@ pub struct Outputs {
     /// Load on each body of its last sub-step, the moment about the body's current
     /// reference point.
     pub loads: Vec<BodyLoad>,
+    /// Load on each body averaged over the solver steps of the last `do_step`,
+    /// weighted by their Δt (the impulse over the step divided by h), the moment about
+    /// the body's reference point at the end of the step. This is the load a rigid-body
+    /// code should integrate over the coupling step: it carries the step's momentum
+    /// exchange, where a sample of the last sub-step aliases the impact noise. After
+    /// `restore_state` it equals `loads` until the next step; zero before the first.
+    pub mean_loads: Vec<BodyLoad>,
     /// Pose and velocities of every body at `time` (fixed bodies at rest).
     pub poses: Vec<RigidMotion>,
     /// Report of the last step.
@@ -162,6 +169,9 @@ struct Inner<const D: usize> {
     backup: State<D>,
     /// For each movable body: (particle id, offset from the initial reference point).
     local: Vec<Vec<(u32, Vector3<f64>)>>,
+    /// Per body, the load (force, moment about the origin) averaged over the solver
+    /// steps of the last `do_step`, weighted by their Δt: impulse / h.
+    mean: Vec<BodyLoad>,
 }
 
 enum Sim {
@@ -261,6 +271,7 @@ impl<const D: usize> Inner<D> {
                 probes: setup.probes,
                 backup,
                 local,
+                mean: vec![BodyLoad::default(); bodies.len()],
             },
             bodies,
             probes,
@@ -317,6 +328,8 @@ impl<const D: usize> Inner<D> {
         let end = t + h;
         let tol = 1e-9 * h;
         let mut rep = StepReport::default();
+        self.mean.iter_mut().for_each(|m| *m = BodyLoad::default());
+        let mut span = 0.0;
         loop {
             let now = self.solver.time();
             if now >= end - tol {
@@ -324,12 +337,25 @@ impl<const D: usize> Inner<D> {
             }
             self.place_bodies(poses, now - t)?;
             let r = self.solver.step(end - now)?;
+            for (m, l) in self.mean.iter_mut().zip(&self.solver.state().loads) {
+                for k in 0..3 {
+                    m.force[k] += r.dt * l.force[k];
+                    m.moment[k] += r.dt * l.moment[k];
+                }
+            }
+            span += r.dt;
             rep.substeps += 1;
             rep.cg_iterations += r.cg_iterations as u64;
             rep.cg_iterations_max = rep.cg_iterations_max.max(r.cg_iterations as u32);
             rep.cg_residual = rep.cg_residual.max(r.cg_residual);
             rep.n_free_surface = r.n_free_surface as u32;
             rep.max_speed = r.max_speed;
+        }
+        if span > 0.0 {
+            for m in &mut self.mean {
+                m.force.iter_mut().for_each(|f| *f /= span);
+                m.moment.iter_mut().for_each(|f| *f /= span);
+            }
         }
         self.solver.align_time(end);
         // Leave the bodies at their end-of-step pose.
@@ -349,6 +375,17 @@ impl<const D: usize> Inner<D> {
                 force: l.force,
                 moment: l.moment_about(m.position),
             }));
+        out.mean_loads.clear();
+        out.mean_loads
+            .extend(self.mean.iter().zip(poses).map(|(l, m)| BodyLoad {
+                force: l.force,
+                moment: l.moment_about(m.position),
+            }));
+    }
+
+    /// After a restore the step's mean is not known: take the restored last load.
+    fn reset_mean(&mut self) {
+        self.mean.clone_from(&self.solver.state().loads);
     }
 
     fn free_surface(&self) -> impl Iterator<Item = (Vector3<f64>, Vector3<f64>)> + '_ {
@@ -831,6 +868,7 @@ impl Component {
             let template = s.solver.state();
             let (st, poses, steps) = state::decode(buf, template, nb, fp)?;
             s.solver.set_state(st)?;
+            s.reset_mean();
             self.poses = poses;
             steps
         });

@@ -51,6 +51,58 @@ fn hydrostatic_wall_force_is_rho_g_h2_over_2() {
     assert!(m < 0.0, "moment {m}");
 }
 
+#[test]
+fn mean_loads_are_the_dt_weighted_mean_of_the_sub_step_loads() {
+    // One component couples every 20 solver steps, the other every step: the mean
+    // load of the first is the Δt-weighted mean of the second's sub-step loads.
+    let mut coarse = dam(&["particles.d0=0.02"]);
+    let mut fine = dam(&["particles.d0=0.02"]);
+    let left = coarse.body_index("tank.left").unwrap();
+    assert_eq!(coarse.outputs().mean_loads[left], BodyLoad::default());
+    for _ in 0..3 {
+        coarse.do_step(coarse.time(), 20e-4).unwrap();
+        let (mut f, mut m) = ([0.0; 3], 0.0);
+        for _ in 0..20 {
+            fine.do_step(fine.time(), 1e-4).unwrap();
+            let l = fine.outputs().loads[left];
+            let one = fine.outputs().mean_loads[left];
+            assert!(
+                (one.force[0] - l.force[0]).abs() <= 1e-12 * l.force[0].abs(),
+                "one sub-step: mean = last"
+            );
+            for (fk, lk) in f.iter_mut().zip(l.force) {
+                *fk += lk / 20.0;
+            }
+            m += l.moment[2] / 20.0;
+        }
+        let mean = coarse.outputs().mean_loads[left];
+        let last = coarse.outputs().loads[left];
+        eprintln!(
+            "left wall: mean {:?}, last {:?}, by hand {f:?}",
+            mean.force, last.force
+        );
+        for (a, b) in mean.force.iter().zip(f) {
+            assert!(
+                (a - b).abs() <= 1e-9 * b.abs().max(1.0),
+                "force: {a} vs {b}"
+            );
+        }
+        assert!((mean.moment[2] - m).abs() <= 1e-9 * m.abs().max(1.0));
+        assert!(
+            mean.force[0] < 0.0,
+            "the column pushes the left wall outwards"
+        );
+    }
+    // After a restore, the mean is the restored last load.
+    let saved = coarse.save_state().unwrap();
+    coarse.do_step(coarse.time(), 20e-4).unwrap();
+    coarse.restore_state(&saved).unwrap();
+    assert_eq!(
+        coarse.outputs().mean_loads[left],
+        coarse.outputs().loads[left]
+    );
+}
+
 const PLATE: &str = r#"
 [[obstacles]]
 name = "plate"

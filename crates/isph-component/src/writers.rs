@@ -62,7 +62,8 @@ impl Plugin for ProbeCsvWriter {
 }
 
 /// Writes `loads.csv`: column `t`, then per body (in index order) its force and moment
-/// of the last solver step, as in [`Outputs::loads`]: `NAME.fx`, `NAME.fy`, `NAME.mz`
+/// averaged over the last coupling step, as in [`Outputs::mean_loads`] (in `isph run`
+/// the coupling step is the probe interval): `NAME.fx`, `NAME.fy`, `NAME.mz`
 /// in 2D (N/m and N m/m, per metre of span), `NAME.fx` … `NAME.fz`, `NAME.mx` …
 /// `NAME.mz` in 3D (N and N m), moments about the body's current reference point.
 /// Rows at t = 0 and after every step that reaches a multiple of the interval (and at
@@ -89,7 +90,7 @@ impl LoadsCsvWriter {
 
     fn write(&mut self, meta: &Metadata, out: &Outputs) -> Result<(), PluginError> {
         self.row.clear();
-        for l in &out.loads {
+        for l in &out.mean_loads {
             if meta.dimension == 2 {
                 self.row.extend([l.force[0], l.force[1], l.moment[2]]);
             } else {
