@@ -93,17 +93,17 @@ fn compare<const D: usize>(
         "isph bench: {} {base_set:?}, {steps} steps from t = 0, {threads} threads",
         case.display()
     );
-    // The fast set: AMG, CG to 1e-6, Δt × 1.5 with α × 1.5² so that α/Δt² (the
+    // The fast set: AMG, CG to 1e-6, Δt × 1.25 with α × 1.25² so that α/Δt² (the
     // relaxed source) stays the same (spec 4.4); docs/performance.md measures its front
-    // and loads against the baseline.
+    // and wall loads against the baseline (Δt × 1.5 moves the front too far).
     let (alpha, dt) = alpha_and_dt(case, base_set)?;
-    let fast_alpha = format!("ppe.alpha={}", alpha * 2.25);
-    let fast_dt = format!("time.dt={}", dt * 1.5);
+    let fast_alpha = format!("ppe.alpha={}", alpha * 1.5625);
+    let fast_dt = format!("time.dt={}", dt * 1.25);
     let (l_base, l_amg, l_tol, l_fast) = (
         format!("baseline: Jacobi-PCG, dt {dt:e}"),
         format!("AMG-PCG, dt {dt:e}"),
         format!("AMG-PCG to 1e-6, dt {dt:e}"),
-        format!("AMG-PCG to 1e-6, dt {:e}", dt * 1.5),
+        format!("AMG-PCG to 1e-6, dt {:e}", dt * 1.25),
     );
     let amg = "ppe.preconditioner=\"amg\"";
     let tol = "ppe.tolerance=1e-6";
