@@ -105,6 +105,32 @@ enum Cmd {
         #[arg(long, default_value = "")]
         ylabel: String,
     },
+    /// Compare `isph run` output folders with a baseline folder (issue 4's check that a
+    /// faster configuration keeps the physics): the largest front difference
+    /// |ΔZ| = |Δx_front|/L for T = t √(2g/L) ≤ --t-max, and the time means over
+    /// [--t0, --t1] of the other probes and of every body-load column of loads.csv, as
+    /// the relative difference from the baseline's mean.
+    Compare {
+        /// Baseline run folder (probes.csv, loads.csv).
+        base: PathBuf,
+        /// Run folders to compare with it.
+        runs: Vec<PathBuf>,
+        /// Reference length L of the front (m): the column width.
+        #[arg(long, default_value_t = 0.2)]
+        length: f64,
+        /// Largest T = t √(2g/L) of the front comparison.
+        #[arg(long, default_value_t = 2.5)]
+        t_max: f64,
+        /// Name of the front probe.
+        #[arg(long, default_value = "front")]
+        front: String,
+        /// Start of the averaging window (s).
+        #[arg(long, default_value_t = 0.3)]
+        t0: f64,
+        /// End of the averaging window (s).
+        #[arg(long, default_value_t = 1.0)]
+        t1: f64,
+    },
     /// Draw the plots from the CSV files in --out and print the figures.
     Report {
         /// Folder of ../shared/reference.
@@ -269,6 +295,75 @@ fn mean_in(s: &[(f64, f64)], t0: f64, t1: f64) -> f64 {
     v.iter().sum::<f64>() / v.len().max(1) as f64
 }
 
+/// A CSV read back: header names and rows.
+type Table = (Vec<String>, Vec<Vec<f64>>);
+
+/// `isph-validate compare`: see [`Cmd::Compare`].
+#[allow(clippy::too_many_arguments)]
+fn compare_runs(
+    base: &Path,
+    runs: &[PathBuf],
+    length: f64,
+    t_max: f64,
+    front: &str,
+    t0: f64,
+    t1: f64,
+) -> Result<()> {
+    let g = 9.81;
+    let t_end_front = t_max / (2.0 * g / length).sqrt();
+    let files = ["probes.csv", "loads.csv"];
+    let load = |dir: &Path, f: &str| -> Result<Option<Table>> {
+        let p = dir.join(f);
+        if f == "loads.csv" && !p.exists() {
+            return Ok(None);
+        }
+        read_csv(&p).map(Some)
+    };
+    let base_data: Vec<_> = files.iter().map(|f| load(base, f)).collect::<Result<_>>()?;
+    println!(
+        "baseline {}: front over T <= {t_max} (t <= {t_end_front:.3} s, L = {length} m), \
+         means over [{t0}, {t1}] s",
+        base.display()
+    );
+    for run in runs {
+        println!("{}:", run.display());
+        for (f, bd) in files.iter().zip(&base_data) {
+            let (Some((bn, br)), Some((rn, rr))) = (bd, load(run, f)?) else {
+                continue;
+            };
+            for name in bn.iter().skip(1) {
+                let b = col(bn, br, name)?;
+                let r = col(&rn, &rr, name)?;
+                if name == front && *f == "probes.csv" {
+                    let mut worst = (0.0f64, 0.0);
+                    for &(t, xb) in b.iter().filter(|p| p.0 <= t_end_front + 1e-9) {
+                        if let Some(xr) = interp(&r, t) {
+                            let dz = (xr - xb).abs() / length;
+                            if dz > worst.0 {
+                                worst = (dz, t * (2.0 * g / length).sqrt());
+                            }
+                        }
+                    }
+                    println!(
+                        "  {name:<22} max |dZ| = {:.3} (at T = {:.2})",
+                        worst.0, worst.1
+                    );
+                    continue;
+                }
+                let (mb, mr) = (mean_in(&b, t0, t1), mean_in(&r, t0, t1));
+                if mb.abs() < 1e-6 && mr.abs() < 1e-6 {
+                    continue;
+                }
+                println!(
+                    "  {name:<22} mean {mr:>12.4} vs {mb:>12.4}  ({:+.2} %)",
+                    100.0 * (mr - mb) / mb.abs()
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
 fn read_csv(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>)> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
@@ -408,6 +503,15 @@ fn main() -> Result<()> {
             let (_, _, error, lost) = run_case(&text, &set, 0.005, &cli.out, &name)?;
             println!("{name}: error {error:?}, lost {lost}");
         }
+        Cmd::Compare {
+            base,
+            runs,
+            length,
+            t_max,
+            front,
+            t0,
+            t1,
+        } => compare_runs(&base, &runs, length, t_max, &front, t0, t1)?,
         Cmd::Report { reference } => {
             report(&cli.out, &reference)?;
             report_zhou(&cli.out, &reference)?;
