@@ -363,7 +363,7 @@ impl Instance {
                 Kind::Probe(p) => comp.map(|c| c.outputs().probes[p]).unwrap_or(0.0),
                 Kind::Load { body, comp: i } => comp
                     .map(|c| {
-                        let l = &c.outputs().loads[body];
+                        let l = &c.outputs().mean_loads[body];
                         if i < 3 {
                             l.force[i]
                         } else {

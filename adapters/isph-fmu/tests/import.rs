@@ -53,7 +53,7 @@ fn fmi_crate_imports_and_steps_two_instances() {
     }
     let want = [
         comp.probe("p_corner").unwrap(),
-        comp.outputs().loads[comp.body_index("tank.right").unwrap()].force[0],
+        comp.outputs().mean_loads[comp.body_index("tank.right").unwrap()].force[0],
     ];
     for c in insts.iter_mut() {
         let mut got = [0.0; 2];

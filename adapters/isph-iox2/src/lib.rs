@@ -331,15 +331,19 @@ impl Iox2Plugin {
             .map_err(ipc("send on", &self.names.probes))?;
 
         self.load_buf.clear();
-        self.load_buf
-            .extend(out.loads.iter().zip(&out.poses).map(|(l, m)| BodyLoadV1 {
-                force: l.force,
-                moment: l.moment,
-                reference: m.position,
-                orientation: m.orientation,
-                velocity: m.velocity,
-                angular_velocity: m.angular_velocity,
-            }));
+        self.load_buf.extend(
+            out.mean_loads
+                .iter()
+                .zip(&out.poses)
+                .map(|(l, m)| BodyLoadV1 {
+                    force: l.force,
+                    moment: l.moment,
+                    reference: m.position,
+                    orientation: m.orientation,
+                    velocity: m.velocity,
+                    angular_velocity: m.angular_velocity,
+                }),
+        );
         let mut s = self
             .loads
             .loan_slice_uninit(self.load_buf.len())

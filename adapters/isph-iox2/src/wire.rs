@@ -46,7 +46,7 @@ pub struct StepHeaderV1 {
 #[type_name("isph::BodyLoadV1")]
 #[repr(C)]
 pub struct BodyLoadV1 {
-    /// Hydrodynamic force on the body (N; N/m in 2D).
+    /// Hydrodynamic force on the body (N; N/m in 2D), averaged over the step (impulse / h).
     pub force: [f64; 3],
     /// Moment about `reference` (N m; N m/m in 2D).
     pub moment: [f64; 3],

@@ -42,7 +42,7 @@ impl Plugin for InProcess {
         self.rec.borrow_mut().push((
             out.time,
             out.poses[self.body].position[0],
-            out.loads[self.body].force[0],
+            out.mean_loads[self.body].force[0],
         ));
         Ok(())
     }
@@ -57,7 +57,7 @@ impl Plugin for InProcess {
         let mut m = out.poses[self.body];
         m.velocity[0] = self
             .plate
-            .advance(m.position[0], out.loads[self.body].force[0], h);
+            .advance(m.position[0], out.mean_loads[self.body].force[0], h);
         inputs.set_body_motion(self.body, m);
         Ok(())
     }

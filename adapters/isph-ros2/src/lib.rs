@@ -390,7 +390,7 @@ impl Ros2Plugin {
             }
         }
         for (k, w) in self.wrenches.iter().enumerate() {
-            let l = &out.loads[k];
+            let l = &out.mean_loads[k];
             let r = w.publish(WrenchStamped {
                 header: h.clone(),
                 wrench: Wrench {

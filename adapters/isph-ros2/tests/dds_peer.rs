@@ -56,7 +56,7 @@ impl Plugin for Recorder {
         r.time.push(o.time);
         r.probes.push(o.probes.clone());
         r.loads
-            .push(o.loads.iter().map(|l| (l.force, l.moment)).collect());
+            .push(o.mean_loads.iter().map(|l| (l.force, l.moment)).collect());
         r.n_fs.push(n_fs);
         Ok(())
     }
