@@ -553,21 +553,21 @@ pub unsafe extern "C" fn isph_body_index(
     }
 }
 
-/// Load on body `index` in the last sub-step.
+/// The body of `isph_body_load` and `isph_body_mean_load`: the load `pick` selects.
 ///
-/// @pre `index` < body count, `out` not NULL.
-#[no_mangle]
-pub unsafe extern "C" fn isph_body_load(
+/// # Safety
+/// `h` is NULL or a handle of this library; `out` is NULL or writable.
+unsafe fn body_load_into(
     h: *mut IsphComponent,
     index: usize,
     out: *mut IsphBodyLoad,
+    call: &'static str,
+    pick: fn(&isph_component::Outputs) -> &Vec<isph_component::BodyLoad>,
 ) -> IsphStatus {
     // SAFETY: handle checked inside; out checked for NULL.
     unsafe {
-        with_live(h, "isph_body_load", |c| {
-            let l = c
-                .outputs()
-                .loads
+        with_live(h, call, |c| {
+            let l = pick(c.outputs())
                 .get(index)
                 .ok_or_else(|| (IsphStatus::UnknownName, format!("no body #{index}")))?;
             put(
@@ -579,6 +579,19 @@ pub unsafe extern "C" fn isph_body_load(
             )
         })
     }
+}
+
+/// Load on body `index` in the last sub-step.
+///
+/// @pre `index` < body count, `out` not NULL.
+#[no_mangle]
+pub unsafe extern "C" fn isph_body_load(
+    h: *mut IsphComponent,
+    index: usize,
+    out: *mut IsphBodyLoad,
+) -> IsphStatus {
+    // SAFETY: the caller's handle and `out`, both checked inside.
+    unsafe { body_load_into(h, index, out, "isph_body_load", |o| &o.loads) }
 }
 
 /// Load on body `index` averaged over the last `isph_do_step` (its impulse divided by
@@ -593,23 +606,8 @@ pub unsafe extern "C" fn isph_body_mean_load(
     index: usize,
     out: *mut IsphBodyLoad,
 ) -> IsphStatus {
-    // SAFETY: handle checked inside; out checked for NULL.
-    unsafe {
-        with_live(h, "isph_body_mean_load", |c| {
-            let l = c
-                .outputs()
-                .mean_loads
-                .get(index)
-                .ok_or_else(|| (IsphStatus::UnknownName, format!("no body #{index}")))?;
-            put(
-                out,
-                IsphBodyLoad {
-                    force: l.force,
-                    moment: l.moment,
-                },
-            )
-        })
-    }
+    // SAFETY: the caller's handle and `out`, both checked inside.
+    unsafe { body_load_into(h, index, out, "isph_body_mean_load", |o| &o.mean_loads) }
 }
 
 /// Prescribe the rigid motion of movable body `index` for the next step.

@@ -4,6 +4,20 @@ use crate::{Metadata, Outputs, ParticleView, Plugin, PluginError};
 use isph_io::{ProbeCsv, PvdCollection};
 use std::path::PathBuf;
 
+/// Whether a row is due at `time` (a multiple `next × interval` reached, or the end
+/// time); if so, `next` moves past `time`.
+fn due(next: &mut u64, interval: f64, time: f64, end_time: f64) -> bool {
+    let tol = 1e-9 * interval;
+    if time >= *next as f64 * interval - tol || time >= end_time - tol {
+        while *next as f64 * interval <= time + tol {
+            *next += 1;
+        }
+        true
+    } else {
+        false
+    }
+}
+
 /// Writes `probes.csv` (column `t`, then one per probe) at t = 0 and after every step
 /// that reaches a multiple of the interval (and at the end time).
 pub struct ProbeCsvWriter {
@@ -47,15 +61,9 @@ impl Plugin for ProbeCsvWriter {
         out: &Outputs,
         _: ParticleView<'_>,
     ) -> Result<(), PluginError> {
-        let tol = 1e-9 * self.interval;
-        let due =
-            out.time >= self.next as f64 * self.interval - tol || out.time >= meta.end_time - tol;
-        if due {
+        if due(&mut self.next, self.interval, out.time, meta.end_time) {
             let csv = self.csv.as_mut().ok_or("not initialized")?;
             csv.write_row(out.time, &out.probes)?;
-            while self.next as f64 * self.interval <= out.time + tol {
-                self.next += 1;
-            }
         }
         Ok(())
     }
@@ -135,14 +143,8 @@ impl Plugin for LoadsCsvWriter {
         out: &Outputs,
         _: ParticleView<'_>,
     ) -> Result<(), PluginError> {
-        let tol = 1e-9 * self.interval;
-        let due =
-            out.time >= self.next as f64 * self.interval - tol || out.time >= meta.end_time - tol;
-        if due {
+        if due(&mut self.next, self.interval, out.time, meta.end_time) {
             self.write(meta, out)?;
-            while self.next as f64 * self.interval <= out.time + tol {
-                self.next += 1;
-            }
         }
         Ok(())
     }
