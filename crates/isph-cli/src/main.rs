@@ -92,12 +92,13 @@ enum Command {
         /// Directory holding the shipped cases.
         #[arg(long, default_value = "cases")]
         cases: PathBuf,
-        /// Instead: the standard case cases/bench_dam_break_2d.toml, baseline against
-        /// the AMG preconditioner, with the SpMV bandwidth against memcpy.
+        /// Instead: the standard case cases/bench_dam_break_2d.toml: the baseline,
+        /// AMG, AMG with CG to 1e-6, and that at Δt × 1.25 (α × 1.5625), with the
+        /// SpMV bandwidth against memcpy.
         #[arg(long)]
         standard: bool,
-        /// Instead: SPHERIC Test 2 (cases/spheric_test2.toml) at d0 = 0.02 m, baseline
-        /// against AMG, with peak memory.
+        /// Instead: SPHERIC Test 2 (cases/spheric_test2.toml) at d0 = 0.02 m, the same
+        /// four configurations, with peak memory.
         #[arg(long)]
         spheric: bool,
     },
