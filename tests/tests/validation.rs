@@ -6,8 +6,9 @@ use isph_tests::{repo, solver2};
 
 /// Still tank at d0 = 0.02 m for 2 s: p_bottom averaged over t ∈ [1.5, 2] s within 2 % of
 /// ρ g (H − y), and no particle leaves the tank. The kinetic energy is printed but not
-/// asserted: it does not decay yet, a slow noise mode grows from about 0.6 s
-/// (ARCHITECTURE.md, "Known problems"; issue 2 stays open for it).
+/// asserted: with the paper's gradient forms a noise mode grows from about 0.6 s
+/// (ARCHITECTURE.md, "Known problems"); `hydrostatic_tank_air_ghosts_coarse` below
+/// bounds it with air ghosts.
 #[test]
 fn hydrostatic_tank_two_seconds_coarse() {
     let (mut s, probes, mut v) = solver2("hydrostatic_2d.toml", &["particles.d0=0.02"]);
@@ -64,6 +65,46 @@ fn hydrostatic_tank_two_seconds_coarse() {
         100.0 * err
     );
     assert!(ke_late.is_finite());
+}
+
+/// The same still tank with air ghosts (`free_surface.air_ghosts = true`, the adjoint
+/// gradient; ARCHITECTURE.md, "Air ghosts"): p_bottom within 2 %, nobody leaves, and
+/// the kinetic energy over [1.5, 2] s stays at the noise level — below 0.02 J/m, where
+/// the paper's gradient forms reach 0.82 J/m and grow (measured ≈ 2e-3 J/m here).
+#[test]
+fn hydrostatic_tank_air_ghosts_coarse() {
+    let (mut s, probes, mut v) = solver2(
+        "hydrostatic_2d.toml",
+        &["particles.d0=0.02", "free_surface.air_ghosts=true"],
+    );
+    let m = 1000.0 * 0.02 * 0.02;
+    let (mut p_acc, mut ke_acc, mut n) = (0.0, 0.0, 0);
+    let mut k = 0u64;
+    while s.time() < 2.0 - 1e-9 {
+        s.step(2.0 - s.time()).unwrap();
+        k += 1;
+        if !k.is_multiple_of(50) || s.time() < 1.5 {
+            continue;
+        }
+        let p = s.particles();
+        ke_acc += (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Fluid)
+            .map(|i| 0.5 * m * p.vel[i].norm_squared())
+            .sum::<f64>();
+        s.evaluate_probes(&probes, &mut v);
+        p_acc += v[0];
+        n += 1;
+    }
+    assert_eq!(s.state().n_lost, 0, "particles lost");
+    let (p, ke) = (p_acc / n as f64, ke_acc / n as f64);
+    let exact = 1000.0 * 9.81 * (0.4 - 0.005);
+    let err = (p - exact) / exact;
+    eprintln!(
+        "coarse still tank, air ghosts: p_bottom {p:.1} Pa ({:+.2} %), E_k {ke:.3e} J/m over [1.5, 2] s",
+        100.0 * err
+    );
+    assert!(err.abs() < 0.02, "p_bottom {p:.1} vs {exact:.1}");
+    assert!(ke < 0.02, "kinetic energy {ke:.3e} J/m over [1.5, 2] s");
 }
 
 fn reference(name: &str, kind: &str, t: usize, z: usize) -> Vec<(f64, f64)> {

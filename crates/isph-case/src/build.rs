@@ -256,6 +256,7 @@ impl LoadedCase {
             gravity,
             alpha: c.ppe.alpha,
             surface_threshold: threshold,
+            air_ghosts: c.free_surface.air_ghosts.unwrap_or(false),
             surface_criterion: match c.free_surface.criterion {
                 crate::schema::SurfaceTest::NeighbourCount => SurfaceCriterion::NeighbourCount,
                 crate::schema::SurfaceTest::Density => SurfaceCriterion::Density {

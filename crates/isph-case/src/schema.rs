@@ -154,6 +154,10 @@ pub struct FreeSurface {
     /// Density ratio of the `"density"` test (dimensionless). Default 0.9.
     #[serde(default)]
     pub density_ratio: Option<f64>,
+    /// Air ghosts over the free surface with the adjoint pressure gradient (true or
+    /// false). Default false: the paper's gradient forms (Asai 2012, Eqs. (2.14)/(2.15)).
+    #[serde(default)]
+    pub air_ghosts: Option<bool>,
 }
 
 /// Turbulence model by name.

@@ -3,6 +3,7 @@
 //!
 //! - [`kernel`]: quintic spline (Eq. (2.16)).
 //! - [`neighbours`]: cell-linked list with particles sorted by cell, CSR neighbour list.
+//! - [`ghosts`]: air ghosts over the free surface for the adjoint pressure gradient.
 //! - [`pcg`]: Jacobi-preconditioned CG with deterministic reductions.
 //! - [`solver`]: the projection step with the α-relaxed PPE (Eq. (3.9)).
 //! - [`probes`]: pressure, density, water level and surge-front probes.
@@ -16,6 +17,7 @@
 
 pub mod amg;
 pub mod error;
+pub mod ghosts;
 pub mod kernel;
 pub mod neighbours;
 pub mod params;

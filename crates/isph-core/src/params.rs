@@ -121,6 +121,10 @@ pub struct Params<const D: usize> {
     pub surface_threshold: u32,
     /// Which free-surface test is used.
     pub surface_criterion: SurfaceCriterion,
+    /// Air ghosts over the free surface with the adjoint pressure gradient
+    /// (`crate::ghosts`; ARCHITECTURE.md, "Air ghosts"); `false` is the paper's
+    /// gradient forms (Asai 2012, Eqs. (2.14)/(2.15)).
+    pub air_ghosts: bool,
     /// Time step selection.
     pub time_stepping: TimeStepping,
     /// Linear solver settings.

@@ -127,6 +127,8 @@ struct Scratch<const D: usize> {
     amg: crate::amg::Amg,
     agg_cell: Vec<Option<[i64; 3]>>,
     pcg_bench: Vec<f64>,
+    air: crate::ghosts::AirGhosts<D>,
+    ghost_grad: Vec<SVector<f64, D>>,
 }
 
 /// A stabilized-ISPH solver in `D` dimensions: parameters, state and scratch kept apart.
@@ -139,6 +141,9 @@ pub struct Solver<const D: usize> {
     grid: Grid<D>,
     scratch: Scratch<D>,
     times: PhaseTimes,
+    /// A site of the initial particle lattice (m): the first fluid particle's initial
+    /// position. The air ghosts sit on this lattice (crate::ghosts).
+    lattice_origin: SVector<f64, D>,
 }
 
 /// Kernel-summed density of a full-support particle of the initial square/cubic lattice
@@ -209,6 +214,13 @@ impl<const D: usize> Solver<D> {
             .map(|b| *b as usize + 1)
             .max()
             .unwrap_or(0);
+        let lattice_origin = particles
+            .pos
+            .iter()
+            .zip(&particles.kind)
+            .find(|(_, k)| **k == Kind::Fluid)
+            .map(|(x, _)| *x)
+            .unwrap_or_else(SVector::zeros);
         let kernel = QuinticSpline::new(params.h, D);
         let rho_ref = lattice_density::<D>(&kernel, params.d0, params.mass());
         let grid = Grid::new(&params.domain, kernel.support());
@@ -227,6 +239,7 @@ impl<const D: usize> Solver<D> {
             grid,
             scratch: Scratch::default(),
             times: PhaseTimes::default(),
+            lattice_origin,
         };
         // Initial sort, neighbours and density, so that t = 0 outputs are meaningful.
         s.sort_and_search()?;
@@ -329,6 +342,9 @@ impl<const D: usize> Solver<D> {
         self.sort_and_search()?;
         let t1 = std::time::Instant::now();
         let (n_unknowns, n_fs) = self.densities_and_flags();
+        if self.params.air_ghosts {
+            self.build_air_ghosts();
+        }
         self.eddy_viscosity();
         let nu_t_max = self.scratch.nu_t.iter().copied().fold(0.0, f64::max);
         self.predictor(dt);
@@ -489,6 +505,7 @@ impl<const D: usize> Solver<D> {
         // a floating pressure (ARCHITECTURE.md, "walls and the free surface").
         // Dummies with no fluid within 3h ("dry") are excluded from the PPE (spec §5.2 (b)).
         let criterion = self.params.surface_criterion;
+        let ghosts = self.params.air_ghosts;
         let rho = &p.rho;
         let rref = self.rho_ref;
         sc.active
@@ -524,17 +541,49 @@ impl<const D: usize> Solver<D> {
                         .count() as u32
                 };
                 let surface = touched
-                    && match criterion {
-                        SurfaceCriterion::NeighbourCount => count() < th,
-                        SurfaceCriterion::Density { ratio } => rho[i] < ratio * rref,
+                    && if ghosts && kind[i] == Kind::Wall {
+                        // With air ghosts a dummy is air (p = 0) only where no fluid
+                        // within 3h reaches its level (to within d0/2): the wall above
+                        // the waterline. Elsewhere it is a PPE unknown, as the fluid
+                        // next to it (ARCHITECTURE.md, "Air ghosts").
+                        !row.iter().any(|&j| {
+                            let j = j as usize;
+                            kind[j] == Kind::Fluid && (pos[j] - pos[i]).dot(&up) > -half_d0
+                        })
+                    } else {
+                        match criterion {
+                            SurfaceCriterion::NeighbourCount => count() < th,
+                            SurfaceCriterion::Density { ratio } => rho[i] < ratio * rref,
+                        }
                     };
                 *fs = surface;
-                *act = touched && !surface;
+                // With air ghosts the free surface is where the ghosts are: the surface
+                // fluid keeps its flag (it lays the ghosts) but is a PPE unknown.
+                *act = touched && (!surface || (ghosts && kind[i] == Kind::Fluid));
                 *exc = !touched;
             });
         let n_unknowns = sc.active.iter().filter(|a| **a).count();
         let n_fs = p.free_surface.iter().filter(|a| **a).count();
         (n_unknowns, n_fs)
+    }
+
+    /// Step 3b (with air ghosts): lay this step's ghosts (crate::ghosts).
+    fn build_air_ghosts(&mut self) {
+        let p = &self.state.particles;
+        let sc = &mut self.scratch;
+        sc.air.build(&crate::ghosts::GhostInput {
+            grid: &self.grid,
+            pos: &p.pos,
+            kind: &p.kind,
+            free_surface: &p.free_surface,
+            nl: &sc.nl,
+            kernel: &self.kernel,
+            d0: self.params.d0,
+            origin: self.lattice_origin,
+            volume: self.params.volume(),
+            mass: self.params.mass(),
+            rho_ref: self.rho_ref,
+        });
     }
 
     /// Step 4: static Smagorinsky eddy viscosity ν_T = (C_s Δ)² |S| (Asai 2012,
@@ -618,6 +667,10 @@ impl<const D: usize> Solver<D> {
         let excluded = &sc.excluded;
         let u_star = &sc.u_star;
         let free_surface = &p.free_surface;
+        let ghosts = self.params.air_ghosts;
+        let mass = self.params.mass();
+        let kernel = &self.kernel;
+        let air = &sc.air;
         sc.rhs.resize(n, 0.0);
         sc.diag.resize(n, 0.0);
         sc.rhs
@@ -644,15 +697,36 @@ impl<const D: usize> Solver<D> {
                         diag -= 2.0 * v * g * r2 / (r2 + eta2);
                     }
                 }
-                let deficit = p.rho_ref[i] - p.rho[i];
-                // Dummies, and fluid particles with a free-surface neighbour, relax only
-                // compression: there the density deficit is kernel truncation (a wall's
-                // outer layers, partial wetting, the surface rows), not a density error,
-                // and relaxing it creates suction (ARCHITECTURE.md, "α-term").
+                let mut rho_i = p.rho[i];
+                if ghosts {
+                    // Air ghosts (crate::ghosts) carry their parent's velocity in the
+                    // divergence, sit at p = 0 in the Morris Laplacian, and complete the
+                    // density's kernel support, so that the surface rows carry no
+                    // truncation deficit.
+                    for &(g, f) in &air.r_pairs[air.r_start[i]..air.r_start[i + 1]] {
+                        let g = g as usize;
+                        let x = p.pos[i] - air.pos[g];
+                        let r2 = x.norm_squared();
+                        let uj = match air.parent[g] {
+                            u32::MAX => SVector::zeros(),
+                            par => u_star[par as usize],
+                        };
+                        div += v * (uj - u_star[i]).dot(&x) * f;
+                        diag -= 2.0 * v * f * r2 / (r2 + eta2);
+                        rho_i += mass * kernel.w(r2.sqrt());
+                    }
+                }
+                let deficit = p.rho_ref[i] - rho_i;
+                // Dummies, and (without air ghosts) fluid particles with a free-surface
+                // neighbour, relax only compression: there the density deficit is kernel
+                // truncation (a wall's outer layers, partial wetting, the surface rows),
+                // not a density error, and relaxing it creates suction (ARCHITECTURE.md,
+                // "α-term").
                 let truncated = p.kind[i] == Kind::Wall
-                    || nl.j[nl.start[i]..nl.start[i + 1]]
-                        .iter()
-                        .any(|&j| free_surface[j as usize]);
+                    || !ghosts
+                        && nl.j[nl.start[i]..nl.start[i + 1]]
+                            .iter()
+                            .any(|&j| free_surface[j as usize]);
                 let deficit = if truncated { deficit.min(0.0) } else { deficit };
                 let src = rho0 / dt * div + alpha * deficit / (dt * dt);
                 *b = -src;
@@ -941,26 +1015,19 @@ impl<const D: usize> Solver<D> {
         }
     }
 
-    /// Number of solid bodies (largest body index + 1).
-    pub fn n_bodies(&self) -> usize {
-        self.state.loads.len()
-    }
-
-    /// Steps 8–9: corrector u^{n+1} = u* − (Δt/ρ0)∇p (Asai 2012, Eqs. (2.6)/(2.17)),
-    /// then x^{n+1} = x^n + Δt u^{n+1}. Commits the step only when everything is finite
-    /// and inside the domain. Returns the largest fluid speed.
-    fn correct_and_advect(&mut self, dt: f64) -> Result<f64, SolverError> {
-        let sc = &mut self.scratch;
-        let st = &mut self.state;
-        let p = &st.particles;
-        let n = p.len();
-        let nl = &sc.nl;
-        let v = self.params.volume();
-        let rho0 = self.params.rho0;
-        let pr = &sc.x;
-        let u_star = &sc.u_star;
-        sc.vel_new.resize(n, SVector::zeros());
-        sc.vel_new.par_iter_mut().enumerate().for_each(|(i, un)| {
+    /// Corrector u = u* − (Δt/ρ0)⟨∇p⟩ with the paper's gradient forms: Asai 2012,
+    /// Eq. (2.14) next to the free surface, Eq. (2.15) with the kernel correction
+    /// elsewhere.
+    fn paper_gradient_correct(
+        v: f64,
+        dt_over_rho: f64,
+        nl: &NeighbourList,
+        p: &Particles<D>,
+        pr: &[f64],
+        u_star: &[SVector<f64, D>],
+        vel_new: &mut [SVector<f64, D>],
+    ) {
+        vel_new.par_iter_mut().enumerate().for_each(|(i, un)| {
             if p.kind[i] != Kind::Fluid {
                 *un = p.vel[i];
                 return;
@@ -1001,8 +1068,95 @@ impl<const D: usize> Solver<D> {
                     _ => grad,
                 };
             }
-            *un = u_star[i] - (dt / rho0) * grad;
+            *un = u_star[i] - dt_over_rho * grad;
         });
+    }
+
+    /// Corrector with the exact adjoint of the PPE's difference divergence including
+    /// the air ghosts (crate::ghosts), G = −Dᵀ in the volume-weighted inner product:
+    /// ⟨∇p⟩_i = Σ_j V (p_i + p_j) ∇_iW_ij + p_i Σ_g V ∇_iW_ig + Σ_{g of i} Σ_k V p_k ∇_gW_gk,
+    /// with p = 0 off the PPE unknowns (free surface, dry dummies, ghosts). In the bulk
+    /// it is the symmetric form (Asai 2012, Eq. (2.17)); next to the surface the ghosts
+    /// complete its support, and each ghost's share goes to its parent.
+    #[allow(clippy::too_many_arguments)]
+    fn adjoint_gradient_correct(
+        v: f64,
+        dt_over_rho: f64,
+        nl: &NeighbourList,
+        p: &Particles<D>,
+        air: &crate::ghosts::AirGhosts<D>,
+        pr: &[f64],
+        u_star: &[SVector<f64, D>],
+        ghost_grad: &mut Vec<SVector<f64, D>>,
+        vel_new: &mut [SVector<f64, D>],
+    ) {
+        crate::ghosts::resize_slack(ghost_grad, air.len(), SVector::zeros());
+        ghost_grad.par_iter_mut().enumerate().for_each(|(g, gg)| {
+            let mut s = SVector::<f64, D>::zeros();
+            for &(k, f) in &air.g_pairs[air.g_start[g]..air.g_start[g + 1]] {
+                let k = k as usize;
+                s += (v * pr[k].max(0.0) * f) * (air.pos[g] - p.pos[k]);
+            }
+            *gg = s;
+        });
+        let gg = &*ghost_grad;
+        vel_new.par_iter_mut().enumerate().for_each(|(i, un)| {
+            if p.kind[i] != Kind::Fluid {
+                *un = p.vel[i];
+                return;
+            }
+            // No tension: with p_i + p_j < 0 the symmetric form attracts the pair and
+            // the surface particles clump (the tensile instability).
+            let pi = pr[i].max(0.0);
+            let mut grad = SVector::<f64, D>::zeros();
+            for k in nl.start[i]..nl.start[i + 1] {
+                let j = nl.j[k] as usize;
+                grad += (v * (pi + pr[j].max(0.0)) * nl.grad[k]) * (p.pos[i] - p.pos[j]);
+            }
+            for &(g, f) in &air.r_pairs[air.r_start[i]..air.r_start[i + 1]] {
+                grad += (v * pi * f) * (p.pos[i] - air.pos[g as usize]);
+            }
+            for &g in &air.own[air.own_start[i]..air.own_start[i + 1]] {
+                grad += gg[g as usize];
+            }
+            *un = u_star[i] - dt_over_rho * grad;
+        });
+    }
+
+    /// Number of solid bodies (largest body index + 1).
+    pub fn n_bodies(&self) -> usize {
+        self.state.loads.len()
+    }
+
+    /// Steps 8–9: corrector u^{n+1} = u* − (Δt/ρ0)∇p (Asai 2012, Eqs. (2.6)/(2.17)),
+    /// then x^{n+1} = x^n + Δt u^{n+1}. Commits the step only when everything is finite
+    /// and inside the domain. Returns the largest fluid speed.
+    fn correct_and_advect(&mut self, dt: f64) -> Result<f64, SolverError> {
+        let sc = &mut self.scratch;
+        let st = &mut self.state;
+        let p = &st.particles;
+        let n = p.len();
+        let nl = &sc.nl;
+        let v = self.params.volume();
+        let rho0 = self.params.rho0;
+        let pr = &sc.x;
+        let u_star = &sc.u_star;
+        sc.vel_new.resize(n, SVector::zeros());
+        if self.params.air_ghosts {
+            Self::adjoint_gradient_correct(
+                v,
+                dt / rho0,
+                nl,
+                p,
+                &sc.air,
+                pr,
+                u_star,
+                &mut sc.ghost_grad,
+                &mut sc.vel_new,
+            );
+        } else {
+            Self::paper_gradient_correct(v, dt / rho0, nl, p, pr, u_star, &mut sc.vel_new);
+        }
         // A fluid particle may leave the domain (it is removed at the next sort); a
         // non-finite velocity is an error and the step is not committed.
         let bad = (0..n)
@@ -1052,5 +1206,161 @@ impl<const D: usize> Solver<D> {
             .map(|(u, _)| u.norm())
             .fold(0.0, f64::max);
         Ok(vmax)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::{Aabb, CgParams, Preconditioner};
+    use crate::particles::NO_BODY;
+
+    /// A 2D tank (0.4 m × 0.3 m, 4 dummy layers) holding 0.2 m of water at d0 = 0.02 m;
+    /// fluid positions displaced by up to `jitter`·d0 (deterministic).
+    fn tank(jitter: f64) -> Solver<2> {
+        let d0 = 0.02;
+        let mut p = Particles::<2>::default();
+        let mut push = |x: f64, y: f64, kind: Kind| {
+            p.pos.push(SVector::<f64, 2>::new(x, y));
+            p.vel.push(SVector::zeros());
+            p.rho.push(1000.0);
+            p.p.push(0.0);
+            p.kind.push(kind);
+            p.body.push(if kind == Kind::Wall { 0 } else { NO_BODY });
+            p.id.push(p.id.len() as u32);
+            p.free_surface.push(false);
+            p.rho_ref.push(1000.0);
+        };
+        for i in -4..24i32 {
+            for j in -4..15i32 {
+                let (x, y) = ((i as f64 + 0.5) * d0, (j as f64 + 0.5) * d0);
+                if (0..20).contains(&i) && j >= 0 {
+                    if j < 10 {
+                        let h = ((i * 7919 + j * 104729) % 1000) as f64 / 1000.0;
+                        let k = ((i * 104729 + j * 7919) % 997) as f64 / 997.0;
+                        push(
+                            x + jitter * d0 * (h - 0.5),
+                            y + jitter * d0 * (k - 0.5),
+                            Kind::Fluid,
+                        );
+                    }
+                } else {
+                    push(x, y, Kind::Wall);
+                }
+            }
+        }
+        let params = Params {
+            d0,
+            h: 1.3 * d0,
+            rho0: 1000.0,
+            nu: 1e-6,
+            gravity: SVector::<f64, 2>::new(0.0, -9.81),
+            alpha: 0.0,
+            surface_threshold: 28,
+            surface_criterion: SurfaceCriterion::Density { ratio: 0.95 },
+            air_ghosts: true,
+            time_stepping: TimeStepping::Fixed { dt: 1e-4 },
+            cg: CgParams {
+                tolerance: 1e-9,
+                max_iterations: 1000,
+                preconditioner: Preconditioner::Jacobi,
+            },
+            sps: None,
+            shifting: None,
+            eta2_over_h2: 0.01,
+            domain: Aabb {
+                min: SVector::<f64, 2>::new(-0.1, -0.1),
+                max: SVector::<f64, 2>::new(0.5, 0.5),
+            },
+        };
+        Solver::new(params, p).unwrap()
+    }
+
+    #[test]
+    fn ghosts_fill_the_empty_lattice_sites_over_a_flat_surface() {
+        let mut s = tank(0.0);
+        s.build_air_ghosts();
+        let air = &s.scratch.air;
+        let p = &s.state.particles;
+        // Support 3h = 3.9 d0: three layers of sites over the 20 columns.
+        assert_eq!(air.len(), 60, "ghosts: {:?}", air.pos);
+        for (g, y) in air.pos.iter().enumerate() {
+            let k = ((y[1] - 0.2) / 0.02 - 0.5).round();
+            assert!((y[1] - (0.2 + (k + 0.5) * 0.02)).abs() < 1e-12 && (0.0..3.0).contains(&k));
+            // The parent is the top-row particle of the same column.
+            let par = air.parent[g] as usize;
+            assert!((p.pos[par][0] - y[0]).abs() < 1e-12 && (p.pos[par][1] - 0.19).abs() < 1e-12);
+        }
+    }
+
+    /// The corrector's gradient is the exact adjoint of the PPE's divergence with the
+    /// ghosts: Σ_i V u_i·(G p)_i = −Σ_k V p_k (D u)_k for any u and any p ≥ 0 (the
+    /// gradient takes no tension).
+    #[test]
+    fn ghost_gradient_is_the_adjoint_of_the_divergence() {
+        let mut s = tank(0.3);
+        s.sort_and_search().unwrap();
+        s.densities_and_flags();
+        s.build_air_ghosts();
+        assert!(!s.scratch.air.is_empty());
+        let n = s.state.particles.len();
+        let (dt, rho0, v) = (1e-4, 1000.0, s.params.volume());
+        let noise = |i: usize, a: u64| {
+            let x = (i as u64 + 1)
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(a);
+            ((x >> 33) % 10_000) as f64 / 10_000.0 - 0.5
+        };
+        let kind = s.state.particles.kind.clone();
+        s.scratch.u_star = (0..n)
+            .map(|i| match kind[i] {
+                Kind::Fluid => SVector::<f64, 2>::new(noise(i, 1), noise(i, 2)),
+                Kind::Wall => SVector::zeros(),
+            })
+            .collect();
+        s.scratch.nu_t = vec![0.0; n];
+        s.assemble(dt, 0.0);
+        let sc = &mut s.scratch;
+        sc.x = (0..n)
+            .map(|i| {
+                if sc.active[i] {
+                    1000.0 * (noise(i, 3) + 0.5)
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let zeros = vec![SVector::<f64, 2>::zeros(); n];
+        let mut vel_new = vec![SVector::<f64, 2>::zeros(); n];
+        let mut gg = Vec::new();
+        let p = &s.state.particles;
+        Solver::<2>::adjoint_gradient_correct(
+            v,
+            dt / rho0,
+            &sc.nl,
+            p,
+            &sc.air,
+            &sc.x,
+            &zeros,
+            &mut gg,
+            &mut vel_new,
+        );
+        // vel_new = −(Δt/ρ0) G p; rhs = −(ρ0/Δt) D u*.
+        let (mut ug, mut pd, mut scale) = (0.0, 0.0, 0.0);
+        for i in 0..n {
+            if p.kind[i] == Kind::Fluid {
+                let gp = -(rho0 / dt) * vel_new[i];
+                ug += v * sc.u_star[i].dot(&gp);
+                scale += v * sc.u_star[i].norm() * gp.norm();
+            }
+            if sc.active[i] {
+                pd += v * sc.x[i] * (-(dt / rho0) * sc.rhs[i]);
+            }
+        }
+        assert!(
+            (ug + pd).abs() < 1e-12 * scale,
+            "<u, Gp> = {ug:e}, -<p, Du> = {:e}",
+            -pd
+        );
     }
 }
