@@ -107,6 +107,51 @@ fn hydrostatic_tank_air_ghosts_coarse() {
     assert!(ke < 0.02, "kinetic energy {ke:.3e} J/m over [1.5, 2] s");
 }
 
+/// The still tank with the exact projection (`ppe.exact_projection = 1e-2`, air ghosts;
+/// ARCHITECTURE.md, "Exact projection"), 1 s at d0 = 0.02 m: p_bottom over [0.5, 1] s
+/// within 2 %, nobody leaves, and the mean kinetic energy over [0.5, 1] s below
+/// 2e-5 J/m (measured 9.1e-7 J/m, p_bottom −0.59 %; with the Morris Laplacian and the
+/// same ghosts it is ≈ 2e-4 J/m there and growing).
+#[test]
+fn hydrostatic_tank_exact_projection_coarse() {
+    let (mut s, probes, mut v) = solver2(
+        "hydrostatic_2d.toml",
+        &[
+            "particles.d0=0.02",
+            "free_surface.air_ghosts=true",
+            "ppe.exact_projection=1e-2",
+        ],
+    );
+    let m = 1000.0 * 0.02 * 0.02;
+    let (mut p_acc, mut ke_acc, mut n) = (0.0, 0.0, 0);
+    let mut k = 0u64;
+    while s.time() < 1.0 - 1e-9 {
+        s.step(1.0 - s.time()).unwrap();
+        k += 1;
+        if !k.is_multiple_of(50) || s.time() < 0.5 {
+            continue;
+        }
+        let p = s.particles();
+        ke_acc += (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Fluid)
+            .map(|i| 0.5 * m * p.vel[i].norm_squared())
+            .sum::<f64>();
+        s.evaluate_probes(&probes, &mut v);
+        p_acc += v[0];
+        n += 1;
+    }
+    assert_eq!(s.state().n_lost, 0, "particles lost");
+    let (p, ke) = (p_acc / n as f64, ke_acc / n as f64);
+    let exact = 1000.0 * 9.81 * (0.4 - 0.005);
+    let err = (p - exact) / exact;
+    eprintln!(
+        "coarse still tank, exact projection: p_bottom {p:.1} Pa ({:+.2} %), E_k {ke:.3e} J/m over [0.5, 1] s",
+        100.0 * err
+    );
+    assert!(err.abs() < 0.02, "p_bottom {p:.1} vs {exact:.1}");
+    assert!(ke < 2e-5, "kinetic energy {ke:.3e} J/m over [0.5, 1] s");
+}
+
 fn reference(name: &str, kind: &str, t: usize, z: usize) -> Vec<(f64, f64)> {
     let text = std::fs::read_to_string(repo().join("tests/reference").join(name)).unwrap();
     text.lines()

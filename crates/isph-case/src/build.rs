@@ -257,6 +257,7 @@ impl LoadedCase {
             alpha: c.ppe.alpha,
             surface_threshold: threshold,
             air_ghosts: c.free_surface.air_ghosts.unwrap_or(false),
+            exact_projection: c.ppe.exact_projection,
             surface_criterion: match c.free_surface.criterion {
                 crate::schema::SurfaceTest::NeighbourCount => SurfaceCriterion::NeighbourCount,
                 crate::schema::SurfaceTest::Density => SurfaceCriterion::Density {

@@ -250,6 +250,20 @@ impl LoadedCase {
         if c.ppe.max_iterations == 0 {
             return Err(self.invalid("ppe.max_iterations", "must be at least 1"));
         }
+        if let Some(eps) = c.ppe.exact_projection {
+            if !(eps.is_finite() && eps > 0.0) {
+                return Err(self.invalid(
+                    "ppe.exact_projection",
+                    format!("must be positive and finite, got {eps}"),
+                ));
+            }
+            if c.free_surface.air_ghosts != Some(true) {
+                return Err(self.invalid(
+                    "ppe.exact_projection",
+                    "needs the air ghosts: set free_surface.air_ghosts = true",
+                ));
+            }
+        }
         if let Some(0) = c.free_surface.threshold {
             return Err(self.invalid("free_surface.threshold", "must be at least 1"));
         }

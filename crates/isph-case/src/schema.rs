@@ -106,6 +106,12 @@ pub struct Ppe {
     /// aggregation multigrid, an extension; same tolerance, fewer iterations).
     #[serde(default)]
     pub preconditioner: PreconditionerKind,
+    /// The exact projection's regularisation weight ε (dimensionless, e.g. 1e-6): the
+    /// PPE operator becomes −D G + ε L, the divergence of the corrector's own gradient
+    /// plus ε times the Morris Laplacian. Needs `free_surface.air_ghosts = true`.
+    /// Absent: the Morris Laplacian (the paper's).
+    #[serde(default)]
+    pub exact_projection: Option<f64>,
 }
 
 /// The CG preconditioner, by name.
@@ -126,6 +132,7 @@ impl Default for Ppe {
             tolerance: default_tolerance(),
             max_iterations: default_max_iter(),
             preconditioner: PreconditionerKind::Jacobi,
+            exact_projection: None,
         }
     }
 }

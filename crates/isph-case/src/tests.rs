@@ -212,3 +212,21 @@ fn plugin_or_insert_finds_the_case_entry_or_appends_one() {
     c.case.plugin_or_insert(pick, make).lockstep = true;
     assert!(matches!(&c.case.plugins[..], [PluginSpec::Iceoryx2(s)] if s.lockstep));
 }
+
+#[test]
+fn exact_projection_needs_the_air_ghosts_and_a_positive_weight() {
+    let e = load_str(HYDRO, &["ppe.exact_projection=1e-2".into()])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("ppe.exact_projection") && e.contains("air_ghosts"),
+        "{e}"
+    );
+    let ghosts = "free_surface.air_ghosts=true".to_string();
+    let e = load_str(HYDRO, &[ghosts.clone(), "ppe.exact_projection=0".into()])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("ppe.exact_projection"), "{e}");
+    let c = load_str(HYDRO, &[ghosts, "ppe.exact_projection=1e-2".into()]).unwrap();
+    assert_eq!(c.ppe.exact_projection, Some(1e-2));
+}

@@ -125,6 +125,12 @@ pub struct Params<const D: usize> {
     /// (`crate::ghosts`; ARCHITECTURE.md, "Air ghosts"); `false` is the paper's
     /// gradient forms (Asai 2012, Eqs. (2.14)/(2.15)).
     pub air_ghosts: bool,
+    /// The exact projection (`Some(ε)`, needs `air_ghosts`): the PPE operator is
+    /// −D G + ε L, the divergence of the corrector's own gradient (matrix-free) plus ε
+    /// times the Morris Laplacian L (Asai 2012, Eq. (2.21)) as a regulariser of the
+    /// dummy pressures that G does not see (ARCHITECTURE.md, "Exact projection").
+    /// `None` is the Morris Laplacian (the paper's).
+    pub exact_projection: Option<f64>,
     /// Time step selection.
     pub time_stepping: TimeStepping,
     /// Linear solver settings.
@@ -185,6 +191,19 @@ impl<const D: usize> Params<D> {
                     "shifting coefficient must be ≥ 0, got {}",
                     sh.coefficient
                 ));
+            }
+        }
+        if let Some(eps) = self.exact_projection {
+            if !(eps.is_finite() && eps > 0.0) {
+                return Err(format!(
+                    "exact projection regularisation must be positive and finite, got {eps}"
+                ));
+            }
+            if !self.air_ghosts {
+                return Err(
+                    "the exact projection needs the air ghosts (free_surface.air_ghosts = true)"
+                        .into(),
+                );
             }
         }
         if self.cg.max_iterations == 0 {

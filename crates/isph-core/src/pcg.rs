@@ -88,6 +88,23 @@ pub fn solve(
     tol: f64,
     max_iter: usize,
     s: &mut PcgScratch,
+    amg: Option<&mut Amg>,
+) -> PcgResult {
+    solve_operator(&mut |x, q| a.apply(x, q), a, b, x, tol, max_iter, s, amg)
+}
+
+/// Solve `B x = b` for a symmetric positive-definite operator given as `op(x, q)`:
+/// q = B x (matrix-free), preconditioned with the matrix `a` as in [`solve`] (Jacobi on
+/// its diagonal or the AMG V-cycle set up for it). `a` should be spectrally close to B.
+#[allow(clippy::too_many_arguments)]
+pub fn solve_operator(
+    op: &mut dyn FnMut(&[f64], &mut [f64]),
+    a: &CsrMatrix<'_>,
+    b: &[f64],
+    x: &mut [f64],
+    tol: f64,
+    max_iter: usize,
+    s: &mut PcgScratch,
     mut amg: Option<&mut Amg>,
 ) -> PcgResult {
     let n = b.len();
@@ -105,7 +122,7 @@ pub fn solve(
         };
     }
     // r = b − A x, z = M⁻¹ r, d = z.
-    a.apply(x, &mut s.q);
+    op(x, &mut s.q);
     s.r.par_iter_mut()
         .enumerate()
         .for_each(|(i, r)| *r = b[i] - s.q[i]);
@@ -121,7 +138,7 @@ pub fn solve(
     }
     let mut rz = dot(&s.r, &s.z, &mut s.partial);
     for it in 1..=max_iter {
-        a.apply(&s.d, &mut s.q);
+        op(&s.d, &mut s.q);
         let dq = dot(&s.d, &s.q, &mut s.partial);
         if dq.is_nan() || dq <= 0.0 {
             // Loss of positive definiteness (or breakdown): report non-convergence.

@@ -129,6 +129,9 @@ struct Scratch<const D: usize> {
     pcg_bench: Vec<f64>,
     air: crate::ghosts::AirGhosts<D>,
     ghost_grad: Vec<SVector<f64, D>>,
+    op_grad: Vec<SVector<f64, D>>,
+    rhs_alpha: Vec<f64>,
+    x_alpha: Vec<f64>,
 }
 
 /// A stabilized-ISPH solver in `D` dimensions: parameters, state and scratch kept apart.
@@ -671,13 +674,17 @@ impl<const D: usize> Solver<D> {
         let mass = self.params.mass();
         let kernel = &self.kernel;
         let air = &sc.air;
+        let split = self.params.exact_projection.is_some();
         sc.rhs.resize(n, 0.0);
+        sc.rhs_alpha.resize(n, 0.0);
         sc.diag.resize(n, 0.0);
         sc.rhs
             .par_iter_mut()
+            .zip(sc.rhs_alpha.par_iter_mut())
             .zip(sc.diag.par_iter_mut())
             .enumerate()
-            .for_each(|(i, (b, d))| {
+            .for_each(|(i, ((b, ba), d))| {
+                *ba = 0.0;
                 if !active[i] {
                     *b = 0.0;
                     *d = 1.0;
@@ -728,8 +735,15 @@ impl<const D: usize> Solver<D> {
                             .iter()
                             .any(|&j| free_surface[j as usize]);
                 let deficit = if truncated { deficit.min(0.0) } else { deficit };
-                let src = rho0 / dt * div + alpha * deficit / (dt * dt);
-                *b = -src;
+                let relax = alpha * deficit / (dt * dt);
+                if split {
+                    // The exact projection solves the divergence part with −D G and
+                    // the α part with the Morris Laplacian (`solve_ppe`).
+                    *b = -rho0 / dt * div;
+                    *ba = -relax;
+                } else {
+                    *b = -(rho0 / dt * div + relax);
+                }
                 *d = diag;
             });
         sc.coef.resize(nl.n_pairs(), 0.0);
@@ -817,15 +831,69 @@ impl<const D: usize> Solver<D> {
                 Some(&mut sc.amg)
             }
         };
-        let res = pcg::solve(
-            &a,
-            &sc.rhs,
-            &mut sc.x,
-            self.params.cg.tolerance,
-            self.params.cg.max_iterations,
-            &mut sc.pcg,
-            amg,
-        );
+        let res = match self.params.exact_projection {
+            None => pcg::solve(
+                &a,
+                &sc.rhs,
+                &mut sc.x,
+                self.params.cg.tolerance,
+                self.params.cg.max_iterations,
+                &mut sc.pcg,
+                amg,
+            ),
+            Some(eps) => {
+                // The α part on the Morris Laplacian, from zero: its source is not a
+                // divergence, and −D G (whose near-null modes ε L only just pins) would
+                // amplify the part of it outside the range of D by 1/ε.
+                let mut amg = amg;
+                sc.x_alpha.clear();
+                sc.x_alpha.resize(n, 0.0);
+                let ra = pcg::solve(
+                    &a,
+                    &sc.rhs_alpha,
+                    &mut sc.x_alpha,
+                    self.params.cg.tolerance,
+                    self.params.cg.max_iterations,
+                    &mut sc.pcg,
+                    amg.as_deref_mut(),
+                );
+                if !ra.converged {
+                    return Err(SolverError::CgNotConverged {
+                        step: self.state.step,
+                        time: self.state.time,
+                        iterations: ra.iterations,
+                        residual: ra.residual,
+                        tolerance: self.params.cg.tolerance,
+                    });
+                }
+                // The divergence part on −D G + ε L, warm-started from the last
+                // pressure less this step's α part.
+                sc.x.par_iter_mut()
+                    .zip(sc.x_alpha.par_iter())
+                    .for_each(|(x, xa)| *x -= xa);
+                let v = self.params.volume();
+                let (nl, air, active) = (&sc.nl, &sc.air, &sc.active);
+                let (op_grad, ghost_grad) = (&mut sc.op_grad, &mut sc.ghost_grad);
+                let mut op = |x: &[f64], q: &mut [f64]| {
+                    Self::exact_operator(v, eps, nl, p, air, active, &a, x, q, op_grad, ghost_grad)
+                };
+                let mut rd = pcg::solve_operator(
+                    &mut op,
+                    &a,
+                    &sc.rhs,
+                    &mut sc.x,
+                    self.params.cg.tolerance,
+                    self.params.cg.max_iterations,
+                    &mut sc.pcg,
+                    amg,
+                );
+                sc.x.par_iter_mut()
+                    .zip(sc.x_alpha.par_iter())
+                    .for_each(|(x, xa)| *x += xa);
+                rd.iterations += ra.iterations;
+                rd
+            }
+        };
         if !res.converged {
             return Err(SolverError::CgNotConverged {
                 step: self.state.step,
@@ -1123,6 +1191,88 @@ impl<const D: usize> Solver<D> {
         });
     }
 
+    /// The exact projection's operator (ARCHITECTURE.md, "Exact projection"):
+    /// q = −D(G x) + ε L x on the PPE unknowns, q = x elsewhere, where G is the
+    /// corrector's gradient (`adjoint_gradient_correct`, without the no-tension clamp)
+    /// and D the PPE's difference divergence (Asai 2012, Eq. (2.18)) with the air ghosts
+    /// and zero dummy velocity. Then the corrected velocity has exactly the prescribed
+    /// divergence, and since G = −Dᵀ the projection is orthogonal: it removes kinetic
+    /// energy and never adds it, and a hydrostatic lattice is a fixed point. −D G only
+    /// sees a dummy's pressure through the fluid it pushes; ε L pins the rest.
+    #[allow(clippy::too_many_arguments)]
+    fn exact_operator(
+        v: f64,
+        eps: f64,
+        nl: &NeighbourList,
+        p: &Particles<D>,
+        air: &crate::ghosts::AirGhosts<D>,
+        active: &[bool],
+        morris: &CsrMatrix<'_>,
+        x: &[f64],
+        q: &mut [f64],
+        grad: &mut Vec<SVector<f64, D>>,
+        ghost_grad: &mut Vec<SVector<f64, D>>,
+    ) {
+        let n = p.len();
+        let xa = |k: usize| if active[k] { x[k] } else { 0.0 };
+        crate::ghosts::resize_slack(ghost_grad, air.len(), SVector::zeros());
+        ghost_grad.par_iter_mut().enumerate().for_each(|(g, gg)| {
+            let mut s = SVector::<f64, D>::zeros();
+            for &(k, f) in &air.g_pairs[air.g_start[g]..air.g_start[g + 1]] {
+                let k = k as usize;
+                s += (v * xa(k) * f) * (air.pos[g] - p.pos[k]);
+            }
+            *gg = s;
+        });
+        crate::ghosts::resize_slack(grad, n, SVector::zeros());
+        let gg = &*ghost_grad;
+        grad.par_iter_mut().enumerate().for_each(|(i, gi)| {
+            *gi = SVector::zeros();
+            if p.kind[i] != Kind::Fluid {
+                return;
+            }
+            let pi = xa(i);
+            let mut s = SVector::<f64, D>::zeros();
+            for k in nl.start[i]..nl.start[i + 1] {
+                let j = nl.j[k] as usize;
+                s += (v * (pi + xa(j)) * nl.grad[k]) * (p.pos[i] - p.pos[j]);
+            }
+            for &(g, f) in &air.r_pairs[air.r_start[i]..air.r_start[i + 1]] {
+                s += (v * pi * f) * (p.pos[i] - air.pos[g as usize]);
+            }
+            for &g in &air.own[air.own_start[i]..air.own_start[i + 1]] {
+                s += gg[g as usize];
+            }
+            *gi = s;
+        });
+        let gr = &*grad;
+        q.par_iter_mut().enumerate().for_each(|(i, qi)| {
+            let mut lx = morris.diag[i] * x[i];
+            for k in morris.start[i]..morris.start[i + 1] {
+                lx -= morris.coef[k] * x[morris.col[k] as usize];
+            }
+            if !active[i] {
+                *qi = lx;
+                return;
+            }
+            let vi = gr[i];
+            let mut div = 0.0;
+            for k in nl.start[i]..nl.start[i + 1] {
+                let j = nl.j[k] as usize;
+                div += v * (gr[j] - vi).dot(&(p.pos[i] - p.pos[j])) * nl.grad[k];
+            }
+            for &(g, f) in &air.r_pairs[air.r_start[i]..air.r_start[i + 1]] {
+                let g = g as usize;
+                let vg = match air.parent[g] {
+                    u32::MAX => SVector::zeros(),
+                    par => gr[par as usize],
+                };
+                div += v * (vg - vi).dot(&(p.pos[i] - air.pos[g])) * f;
+            }
+            *qi = -div + eps * lx;
+        });
+    }
+
     /// Number of solid bodies (largest body index + 1).
     pub fn n_bodies(&self) -> usize {
         self.state.loads.len()
@@ -1259,6 +1409,7 @@ mod tests {
             surface_threshold: 28,
             surface_criterion: SurfaceCriterion::Density { ratio: 0.95 },
             air_ghosts: true,
+            exact_projection: None,
             time_stepping: TimeStepping::Fixed { dt: 1e-4 },
             cg: CgParams {
                 tolerance: 1e-9,
@@ -1361,6 +1512,33 @@ mod tests {
             (ug + pd).abs() < 1e-12 * scale,
             "<u, Gp> = {ug:e}, -<p, Du> = {:e}",
             -pd
+        );
+    }
+
+    /// The hydrostatic lattice is a fixed point of the exact projection: one step from
+    /// rest leaves almost no velocity (ARCHITECTURE.md, "Exact projection"), where the
+    /// Morris Laplacian, whose pressure does not balance gravity, leaves a good fraction
+    /// of g Δt.
+    #[test]
+    fn exact_projection_holds_the_still_lattice() {
+        let gdt = 9.81e-4;
+        let speed_after_one_step = |exact: Option<f64>| {
+            let mut s = tank(0.0);
+            s.params.exact_projection = exact;
+            s.params.cg.max_iterations = 20_000;
+            s.step(f64::INFINITY).unwrap();
+            let p = &s.state.particles;
+            (0..p.len())
+                .filter(|&i| p.kind[i] == Kind::Fluid)
+                .map(|i| p.vel[i].norm())
+                .fold(0.0, f64::max)
+        };
+        let morris = speed_after_one_step(None);
+        let exact = speed_after_one_step(Some(1e-6));
+        assert!(morris > 0.1 * gdt, "Morris: max |u| {morris:e}");
+        assert!(
+            exact < 1e-3 * gdt,
+            "exact: max |u| {exact:e} (Morris {morris:e})"
         );
     }
 }
