@@ -1158,37 +1158,66 @@ impl<const D: usize> Solver<D> {
         ghost_grad: &mut Vec<SVector<f64, D>>,
         vel_new: &mut [SVector<f64, D>],
     ) {
+        // No tension: with p_i + p_j < 0 the symmetric form attracts the pair and the
+        // surface particles clump (the tensile instability).
+        let pk = |k: usize| pr[k].max(0.0);
+        Self::fill_ghost_grad(v, p, air, &pk, ghost_grad);
+        let gg = &*ghost_grad;
+        vel_new.par_iter_mut().enumerate().for_each(|(i, un)| {
+            *un = if p.kind[i] == Kind::Fluid {
+                u_star[i] - dt_over_rho * Self::adjoint_gradient_at(i, v, nl, p, air, gg, &pk)
+            } else {
+                p.vel[i]
+            };
+        });
+    }
+
+    /// Each ghost's share of the adjoint gradient, Σ_k V p_k ∇_gW_gk, with the pressure
+    /// of particle k given by `pk` (crate::ghosts).
+    fn fill_ghost_grad(
+        v: f64,
+        p: &Particles<D>,
+        air: &crate::ghosts::AirGhosts<D>,
+        pk: &(impl Fn(usize) -> f64 + Sync),
+        ghost_grad: &mut Vec<SVector<f64, D>>,
+    ) {
         crate::ghosts::resize_slack(ghost_grad, air.len(), SVector::zeros());
         ghost_grad.par_iter_mut().enumerate().for_each(|(g, gg)| {
             let mut s = SVector::<f64, D>::zeros();
             for &(k, f) in &air.g_pairs[air.g_start[g]..air.g_start[g + 1]] {
                 let k = k as usize;
-                s += (v * pr[k].max(0.0) * f) * (air.pos[g] - p.pos[k]);
+                s += (v * pk(k) * f) * (air.pos[g] - p.pos[k]);
             }
             *gg = s;
         });
-        let gg = &*ghost_grad;
-        vel_new.par_iter_mut().enumerate().for_each(|(i, un)| {
-            if p.kind[i] != Kind::Fluid {
-                *un = p.vel[i];
-                return;
-            }
-            // No tension: with p_i + p_j < 0 the symmetric form attracts the pair and
-            // the surface particles clump (the tensile instability).
-            let pi = pr[i].max(0.0);
-            let mut grad = SVector::<f64, D>::zeros();
-            for k in nl.start[i]..nl.start[i + 1] {
-                let j = nl.j[k] as usize;
-                grad += (v * (pi + pr[j].max(0.0)) * nl.grad[k]) * (p.pos[i] - p.pos[j]);
-            }
-            for &(g, f) in &air.r_pairs[air.r_start[i]..air.r_start[i + 1]] {
-                grad += (v * pi * f) * (p.pos[i] - air.pos[g as usize]);
-            }
-            for &g in &air.own[air.own_start[i]..air.own_start[i + 1]] {
-                grad += gg[g as usize];
-            }
-            *un = u_star[i] - dt_over_rho * grad;
-        });
+    }
+
+    /// The adjoint gradient G = −Dᵀ at fluid particle i (`adjoint_gradient_correct`):
+    /// Σ_j V (p_i + p_j) ∇_iW_ij + p_i Σ_g V ∇_iW_ig + Σ_{g of i} (ghost share), with the
+    /// pressures given by `pk` and the ghost shares by `fill_ghost_grad`.
+    #[allow(clippy::too_many_arguments)]
+    fn adjoint_gradient_at(
+        i: usize,
+        v: f64,
+        nl: &NeighbourList,
+        p: &Particles<D>,
+        air: &crate::ghosts::AirGhosts<D>,
+        gg: &[SVector<f64, D>],
+        pk: &impl Fn(usize) -> f64,
+    ) -> SVector<f64, D> {
+        let pi = pk(i);
+        let mut grad = SVector::<f64, D>::zeros();
+        for k in nl.start[i]..nl.start[i + 1] {
+            let j = nl.j[k] as usize;
+            grad += (v * (pi + pk(j)) * nl.grad[k]) * (p.pos[i] - p.pos[j]);
+        }
+        for &(g, f) in &air.r_pairs[air.r_start[i]..air.r_start[i + 1]] {
+            grad += (v * pi * f) * (p.pos[i] - air.pos[g as usize]);
+        }
+        for &g in &air.own[air.own_start[i]..air.own_start[i + 1]] {
+            grad += gg[g as usize];
+        }
+        grad
     }
 
     /// The exact projection's operator (ARCHITECTURE.md, "Exact projection"):
@@ -1215,35 +1244,15 @@ impl<const D: usize> Solver<D> {
     ) {
         let n = p.len();
         let xa = |k: usize| if active[k] { x[k] } else { 0.0 };
-        crate::ghosts::resize_slack(ghost_grad, air.len(), SVector::zeros());
-        ghost_grad.par_iter_mut().enumerate().for_each(|(g, gg)| {
-            let mut s = SVector::<f64, D>::zeros();
-            for &(k, f) in &air.g_pairs[air.g_start[g]..air.g_start[g + 1]] {
-                let k = k as usize;
-                s += (v * xa(k) * f) * (air.pos[g] - p.pos[k]);
-            }
-            *gg = s;
-        });
+        Self::fill_ghost_grad(v, p, air, &xa, ghost_grad);
         crate::ghosts::resize_slack(grad, n, SVector::zeros());
         let gg = &*ghost_grad;
         grad.par_iter_mut().enumerate().for_each(|(i, gi)| {
-            *gi = SVector::zeros();
-            if p.kind[i] != Kind::Fluid {
-                return;
-            }
-            let pi = xa(i);
-            let mut s = SVector::<f64, D>::zeros();
-            for k in nl.start[i]..nl.start[i + 1] {
-                let j = nl.j[k] as usize;
-                s += (v * (pi + xa(j)) * nl.grad[k]) * (p.pos[i] - p.pos[j]);
-            }
-            for &(g, f) in &air.r_pairs[air.r_start[i]..air.r_start[i + 1]] {
-                s += (v * pi * f) * (p.pos[i] - air.pos[g as usize]);
-            }
-            for &g in &air.own[air.own_start[i]..air.own_start[i + 1]] {
-                s += gg[g as usize];
-            }
-            *gi = s;
+            *gi = if p.kind[i] == Kind::Fluid {
+                Self::adjoint_gradient_at(i, v, nl, p, air, gg, &xa)
+            } else {
+                SVector::zeros()
+            };
         });
         let gr = &*grad;
         q.par_iter_mut().enumerate().for_each(|(i, qi)| {
