@@ -20,7 +20,11 @@ moving-least-squares interpolation). Each with the dummy rows as constraints (an
 their multipliers as dummy pressures, as the solver does) or without them.
 
 Geometry: the 2D still tank of cases/hydrostatic_2d.toml at d0 = 0.02 m (0.8 m wide,
-0.4 m of water, 4 wall layers, 4 rows of air ghosts), quintic kernel, h = 1.3 d0.
+0.4 m of water, 4 wall layers, the 3 rows of air ghosts within 3h of the surface),
+quintic kernel, h = 1.3 d0. As in the solver, a dummy is a constraint (a PPE unknown)
+when fluid within 3h reaches its level to within d0/2; the wall above the waterline is
+air (p = 0, no row). Not modelled: the eps L regularisation (the limit eps -> 0 is
+shown), the separate alpha solve and the corrector's no-tension clamp.
 
   python3 docs/analysis/wall_locking.py                 # all models, about 2 min
   python3 docs/analysis/wall_locking.py --models zero
@@ -33,7 +37,7 @@ ap.add_argument("--models", default="zero,mirror,mls")
 ap.add_argument("--d0", type=float, default=0.02)
 args = ap.parse_args()
 d0 = args.d0; h = 1.3*d0; R = 3*h; V = d0*d0
-Wt, Ht, Hw, nl, ngh = 0.8, 0.6, 0.4, 4, 4
+Wt, Ht, Hw, nl, ngh = 0.8, 0.6, 0.4, 4, 3
 nx, ny, nw = round(Wt/d0), round(Ht/d0), round(Hw/d0)
 pts, kind = [], []
 for i in range(-nl, nx+nl):
@@ -60,7 +64,9 @@ dx = P[:, None, :]-P[None, :, :]; r = np.hypot(dx[..., 0], dx[..., 1])
 nb = (r < R) & (r > 0); F = np.where(nb, dw5(r/h)/np.where(r > 0, r, 1), 0.0)
 fluid = K == 0; wall = K == 1; ghost = K == 2
 F_idx = np.where(fluid)[0]; fi = {i: k for k, i in enumerate(F_idx)}; nF = len(F_idx)
-reach = wall & (nb & fluid[None, :]).any(1)  # dummies with fluid within the support
+# dummies that are PPE unknowns: fluid within 3h reaches their level (solver.rs,
+# densities_and_flags, air ghosts on)
+reach = wall & (nb & fluid[None, :] & (P[None, :, 1] - P[:, None, 1] > -0.5*d0)).any(1)
 
 
 def vmap(model):
