@@ -22,6 +22,15 @@ struct Cli {
     /// Output folder for CSV, JSON and PNG files.
     #[arg(long, default_value = "docs/validation", global = true)]
     out: PathBuf,
+    /// Write a restart file `<out>/<name>.ckpt` every this many seconds of simulated
+    /// time (rounded to the run's sample interval) and at the end of the run.
+    #[arg(long, global = true, value_name = "SECONDS")]
+    checkpoint_interval: Option<f64>,
+    /// Continue from `<out>/<name>.ckpt` if it exists (the same case and overrides;
+    /// `--t-end` may be larger, to extend a finished run). The continued run is
+    /// bitwise the run that was not interrupted.
+    #[arg(long, global = true)]
+    resume: bool,
     #[command(subcommand)]
     cmd: Cmd,
 }
@@ -217,7 +226,82 @@ fn csv_line(r: &[f64]) -> String {
 /// Column names, rows, the error that stopped the run (if any), lost particles.
 type RunResult = (Vec<String>, Vec<Vec<f64>>, Option<String>, u64);
 
-fn run_case(text: &str, set: &[String], h: f64, out: &Path, name: &str) -> Result<RunResult> {
+/// Restart options of a run (`--checkpoint-interval`, `--resume`).
+#[derive(Debug, Clone, Copy, Default)]
+struct Restart {
+    /// Simulated seconds between restart files; `None`: none written.
+    interval: Option<f64>,
+    /// Continue from the restart file if there is one.
+    resume: bool,
+}
+
+/// Restart file: magic, the component's state buffer, the recorded rows.
+const CKPT_MAGIC: &[u8; 8] = b"ISPHVCK1";
+
+fn write_checkpoint(path: &Path, state: &[u8], rows: &[Vec<f64>]) -> Result<()> {
+    let ncols = rows.first().map_or(0, Vec::len);
+    let mut b = Vec::with_capacity(state.len() + 8 * rows.len() * ncols + 32);
+    b.extend_from_slice(CKPT_MAGIC);
+    b.extend_from_slice(&(state.len() as u64).to_le_bytes());
+    b.extend_from_slice(state);
+    b.extend_from_slice(&(rows.len() as u64).to_le_bytes());
+    b.extend_from_slice(&(ncols as u64).to_le_bytes());
+    for r in rows {
+        if r.len() != ncols {
+            bail!("ragged rows, cannot write {}", path.display());
+        }
+        for v in r {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    // Written beside and renamed, so that an interruption leaves the previous file.
+    let tmp = path.with_extension("ckpt.tmp");
+    std::fs::write(&tmp, &b).with_context(|| format!("cannot write {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(())
+}
+
+type Checkpoint = (Vec<u8>, Vec<Vec<f64>>);
+
+fn read_checkpoint(path: &Path) -> Result<Checkpoint> {
+    let b = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let bad = || anyhow::anyhow!("{} is not an isph-validate restart file", path.display());
+    let mut at = 0usize;
+    let mut take = |n: usize| -> Result<&[u8]> {
+        let s = b.get(at..at + n).ok_or_else(bad)?;
+        at += n;
+        Ok(s)
+    };
+    if take(8)? != CKPT_MAGIC {
+        return Err(bad());
+    }
+    let u64_of = |s: &[u8]| u64::from_le_bytes(s.try_into().expect("8 bytes")) as usize;
+    let n_state = u64_of(take(8)?);
+    let state = take(n_state)?.to_vec();
+    let nrows = u64_of(take(8)?);
+    let ncols = u64_of(take(8)?);
+    let mut rows = Vec::with_capacity(nrows);
+    for _ in 0..nrows {
+        let r = take(8 * ncols)?
+            .chunks_exact(8)
+            .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+            .collect();
+        rows.push(r);
+    }
+    if at != b.len() {
+        return Err(bad());
+    }
+    Ok((state, rows))
+}
+
+fn run_case(
+    text: &str,
+    set: &[String],
+    h: f64,
+    out: &Path,
+    name: &str,
+    restart: Restart,
+) -> Result<RunResult> {
     let mut c = Component::from_toml(text, set)?;
     let d0 = c.case().particles.d0;
     let rho0 = c.case().constants.rho0;
@@ -229,6 +313,24 @@ fn run_case(text: &str, set: &[String], h: f64, out: &Path, name: &str) -> Resul
         tank,
     }))?;
     c.initialize()?;
+    let ckpt = out.join(format!("{name}.ckpt"));
+    if restart.resume && ckpt.exists() {
+        let (state, saved) = read_checkpoint(&ckpt)?;
+        c.restore_state(&state)
+            .with_context(|| format!("cannot resume from {}", ckpt.display()))?;
+        if saved.last().map(|r| r[0]) != Some(c.time()) {
+            bail!(
+                "{}: the recorded rows do not end at the saved time",
+                ckpt.display()
+            );
+        }
+        *rows.borrow_mut() = saved;
+        eprintln!(
+            "{name}: resumed from {} at t = {} s",
+            ckpt.display(),
+            c.time()
+        );
+    }
     let mut names: Vec<String> = vec!["t".into()];
     names.extend(c.metadata().probes.iter().map(|p| p.name.clone()));
     names.push("kinetic_energy".into());
@@ -264,6 +366,13 @@ fn run_case(text: &str, set: &[String], h: f64, out: &Path, name: &str) -> Resul
         Ok(())
     };
     let mut error = None;
+    // Restart files at whole sample counts, so that a resumed run couples (and averages
+    // the loads) at the same times as a straight one.
+    let every = restart.interval.map(|s| ((s / h).round() as u64).max(1));
+    let save = |c: &Component| -> Result<()> {
+        let state = c.save_state()?;
+        write_checkpoint(&ckpt, &state, &rows.borrow())
+    };
     while c.time() < end - 1e-9 {
         let t = c.time();
         if let Err(e) = c.do_step(t, h.min(end - t)) {
@@ -271,6 +380,9 @@ fn run_case(text: &str, set: &[String], h: f64, out: &Path, name: &str) -> Resul
             break;
         }
         let k = (c.time() / h).round() as u64;
+        if every.is_some_and(|n| k.is_multiple_of(n)) {
+            save(&c)?;
+        }
         if k.is_multiple_of(50) {
             flush(&mut f, &mut written)?;
             eprintln!(
@@ -282,6 +394,11 @@ fn run_case(text: &str, set: &[String], h: f64, out: &Path, name: &str) -> Resul
     }
     flush(&mut f, &mut written)?;
     drop(f);
+    // A finished run keeps its final state, so that it can be extended with --resume;
+    // a failed one keeps the last periodic restart file from before the failure.
+    if every.is_some() && error.is_none() {
+        save(&c)?;
+    }
     let lost = c.lost_particles();
     let rows = rows.borrow().clone();
     let mut f = std::fs::File::create(&path)?;
@@ -456,11 +573,21 @@ fn interp(s: &[(f64, f64)], x: f64) -> Option<f64> {
 
 fn main() -> Result<()> {
     let cli = Cli::parse();
+    if let Some(s) = cli.checkpoint_interval {
+        if !(s.is_finite() && s > 0.0) {
+            bail!("--checkpoint-interval must be a positive number of seconds, got {s}");
+        }
+    }
+    let restart = Restart {
+        interval: cli.checkpoint_interval,
+        resume: cli.resume,
+    };
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     match cli.cmd {
         Cmd::Hydrostatic { set } => {
             let text = std::fs::read_to_string(root.join("cases/hydrostatic_2d.toml"))?;
-            let (names, rows, error, lost) = run_case(&text, &set, 0.01, &cli.out, "hydrostatic")?;
+            let (names, rows, error, lost) =
+                run_case(&text, &set, 0.01, &cli.out, "hydrostatic", restart)?;
             let p = col(&names, &rows, "p_bottom")?;
             let ke = col(&names, &rows, "kinetic_energy")?;
             let out = col(&names, &rows, "fluid_outside_tank")?;
@@ -494,7 +621,7 @@ fn main() -> Result<()> {
             set.push(format!("ppe.alpha={alpha}"));
             set.push(format!("time.end={t_end}"));
             let name = tag.unwrap_or_else(|| format!("dam_break_alpha_{alpha}"));
-            let (_, _, error, lost) = run_case(&text, &set, 0.005, &cli.out, &name)?;
+            let (_, _, error, lost) = run_case(&text, &set, 0.005, &cli.out, &name, restart)?;
             println!("{name}: error {error:?}, lost {lost}");
         }
         Cmd::Zhou {
@@ -524,7 +651,7 @@ fn main() -> Result<()> {
                     if eddy_viscosity { "_sps" } else { "" }
                 ))
             );
-            let (_, _, error, lost) = run_case(&text, &set, 0.002, &cli.out, &name)?;
+            let (_, _, error, lost) = run_case(&text, &set, 0.002, &cli.out, &name, restart)?;
             println!("{name}: error {error:?}, lost {lost}");
         }
         Cmd::Spheric {
@@ -544,7 +671,7 @@ fn main() -> Result<()> {
                 "ppe.preconditioner=\"amg\"".to_string(),
             ]);
             let name = format!("spheric_d0_{d0}");
-            let (_, _, error, lost) = run_case(&text, &set, 0.005, &cli.out, &name)?;
+            let (_, _, error, lost) = run_case(&text, &set, 0.005, &cli.out, &name, restart)?;
             println!("{name}: error {error:?}, lost {lost}");
         }
         Cmd::Compare {
@@ -1109,4 +1236,64 @@ fn report_spheric(out: &Path, reference: &Path) -> Result<()> {
     write_figures(&out.join("spheric.json"), &fig)?;
     println!("{fig:#}");
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn case() -> String {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        std::fs::read_to_string(root.join("cases/hydrostatic_2d.toml")).expect("case")
+    }
+
+    /// A run stopped at a restart file and continued with `--resume` to a later end
+    /// time records bitwise the rows of the straight run.
+    #[test]
+    fn resumed_run_equals_straight_run() {
+        let dir = std::env::temp_dir().join(format!("isph-validate-resume-{}", std::process::id()));
+        let (a, b) = (dir.join("a"), dir.join("b"));
+        let set = |end: f64| {
+            vec![
+                "particles.d0=0.04".to_string(),
+                "ppe.tolerance=1e-7".to_string(),
+                format!("time.end={end}"),
+            ]
+        };
+        let text = case();
+        let every = Restart {
+            interval: Some(0.02),
+            resume: true,
+        };
+        let (_, straight, e1, _) =
+            run_case(&text, &set(0.1), 0.01, &a, "h", Restart::default()).expect("straight");
+        run_case(&text, &set(0.05), 0.01, &b, "h", every).expect("first part");
+        // Mark a recorded row in the restart file: the resumed run must carry it over
+        // rather than recompute from the start.
+        let (state, mut rows) = read_checkpoint(&b.join("h.ckpt")).expect("restart file");
+        assert_eq!(rows.len(), 6);
+        rows[2][1] = -1.0;
+        write_checkpoint(&b.join("h.ckpt"), &state, &rows).expect("rewrite");
+        let (_, mut resumed, e2, _) =
+            run_case(&text, &set(0.1), 0.01, &b, "h", every).expect("resumed");
+        assert_eq!(resumed[2][1], -1.0, "rows not taken from the restart file");
+        resumed[2][1] = straight[2][1];
+        assert!(e1.is_none() && e2.is_none(), "{e1:?} {e2:?}");
+        assert_eq!(straight.len(), 11);
+        assert!(
+            straight.iter().any(|r| r[1] != 0.0),
+            "pressure probe never moved"
+        );
+        let bits = |r: &[Vec<f64>]| -> Vec<Vec<u64>> {
+            r.iter()
+                .map(|r| r.iter().map(|v| v.to_bits()).collect())
+                .collect()
+        };
+        assert_eq!(bits(&straight), bits(&resumed));
+        // A damaged restart file is an error naming it, not a panic.
+        std::fs::write(b.join("h.ckpt"), b"ISPHVCK1\x05").expect("write");
+        let err = run_case(&text, &set(0.1), 0.01, &b, "h", every).unwrap_err();
+        assert!(err.to_string().contains("h.ckpt"), "{err}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }
