@@ -344,9 +344,10 @@ impl<const D: usize> Solver<D> {
         let t0 = std::time::Instant::now();
         self.sort_and_search()?;
         let t1 = std::time::Instant::now();
-        let (n_unknowns, n_fs) = self.densities_and_flags();
+        let (mut n_unknowns, n_fs) = self.densities_and_flags();
         if self.params.air_ghosts {
             self.build_air_ghosts();
+            n_unknowns -= self.release_isolated();
         }
         self.eddy_viscosity();
         let nu_t_max = self.scratch.nu_t.iter().copied().fold(0.0, f64::max);
@@ -587,6 +588,23 @@ impl<const D: usize> Solver<D> {
             mass: self.params.mass(),
             rho_ref: self.rho_ref,
         });
+    }
+
+    /// With air ghosts the surface fluid is a PPE unknown; a particle with neither a
+    /// particle nor a ghost within 3h (a lone drop the ghost lattice missed) has no
+    /// coupling in the PPE (a zero row, which stopped the CG with a 0/0 in the
+    /// preconditioner), so it is made air: p = 0. Returns how many were released.
+    fn release_isolated(&mut self) -> usize {
+        let sc = &mut self.scratch;
+        let (nl, air) = (&sc.nl, &sc.air);
+        let mut released = 0;
+        for (i, a) in sc.active.iter_mut().enumerate() {
+            if *a && nl.start[i + 1] == nl.start[i] && air.r_start[i + 1] == air.r_start[i] {
+                *a = false;
+                released += 1;
+            }
+        }
+        released
     }
 
     /// Step 4: static Smagorinsky eddy viscosity ν_T = (C_s Δ)² |S| (Asai 2012,
@@ -1522,6 +1540,34 @@ mod tests {
             "<u, Gp> = {ug:e}, -<p, Du> = {:e}",
             -pd
         );
+    }
+
+    /// A lone drop (no particle and no ghost within 3h) is air with the air ghosts:
+    /// the step solves (its empty PPE row used to stop the CG) and the drop falls
+    /// freely with p = 0.
+    #[test]
+    fn a_lone_drop_with_air_ghosts_is_air() {
+        for exact in [None, Some(1e-2)] {
+            let mut s = tank(0.0);
+            s.params.exact_projection = exact;
+            let p = &mut s.state.particles;
+            p.push(SVector::<f64, 2>::new(0.2, 0.45), Kind::Fluid, NO_BODY);
+            let last = p.len() - 1;
+            let drop = p.id[last];
+            p.rho_ref[last] = 1000.0;
+            for _ in 0..3 {
+                s.step(f64::INFINITY).expect("step with a lone drop");
+            }
+            let p = &s.state.particles;
+            let k = (0..p.len()).find(|&i| p.id[i] == drop).expect("drop kept");
+            assert_eq!(p.p[k], 0.0, "{exact:?}");
+            let free_fall = -9.81 * 3e-4;
+            assert!(
+                (p.vel[k][1] - free_fall).abs() < 1e-9 && p.vel[k][0] == 0.0,
+                "{exact:?}: drop velocity {:?}",
+                p.vel[k]
+            );
+        }
     }
 
     /// The hydrostatic lattice is a fixed point of the exact projection: one step from
