@@ -268,8 +268,9 @@ fn read_checkpoint(path: &Path) -> Result<Checkpoint> {
     let bad = || anyhow::anyhow!("{} is not an isph-validate restart file", path.display());
     let mut at = 0usize;
     let mut take = |n: usize| -> Result<&[u8]> {
-        let s = b.get(at..at + n).ok_or_else(bad)?;
-        at += n;
+        let end = at.checked_add(n).ok_or_else(bad)?;
+        let s = b.get(at..end).ok_or_else(bad)?;
+        at = end;
         Ok(s)
     };
     if take(8)? != CKPT_MAGIC {
@@ -280,14 +281,27 @@ fn read_checkpoint(path: &Path) -> Result<Checkpoint> {
     let state = take(n_state)?.to_vec();
     let nrows = u64_of(take(8)?);
     let ncols = u64_of(take(8)?);
-    let mut rows = Vec::with_capacity(nrows);
-    for _ in 0..nrows {
-        let r = take(8 * ncols)?
-            .chunks_exact(8)
-            .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
-            .collect();
-        rows.push(r);
+    // The sizes must account for the rest of the file exactly (a damaged header must
+    // not ask for a huge allocation); every recorded row has at least its time.
+    let rest = nrows
+        .checked_mul(ncols)
+        .and_then(|k| k.checked_mul(8))
+        .ok_or_else(bad)?;
+    if ncols == 0 && nrows > 0 {
+        return Err(bad());
     }
+    let body = take(rest)?;
+    let rows: Vec<Vec<f64>> = if nrows == 0 {
+        Vec::new()
+    } else {
+        body.chunks_exact(8 * ncols)
+            .map(|r| {
+                r.chunks_exact(8)
+                    .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+                    .collect()
+            })
+            .collect()
+    };
     if at != b.len() {
         return Err(bad());
     }
@@ -1292,6 +1306,14 @@ mod tests {
         assert_eq!(bits(&straight), bits(&resumed));
         // A damaged restart file is an error naming it, not a panic.
         std::fs::write(b.join("h.ckpt"), b"ISPHVCK1\x05").expect("write");
+        let err = run_case(&text, &set(0.1), 0.01, &b, "h", every).unwrap_err();
+        assert!(err.to_string().contains("h.ckpt"), "{err}");
+        // A header asking for more rows than the file holds.
+        let mut big = CKPT_MAGIC.to_vec();
+        big.extend_from_slice(&0u64.to_le_bytes());
+        big.extend_from_slice(&u64::MAX.to_le_bytes());
+        big.extend_from_slice(&3u64.to_le_bytes());
+        std::fs::write(b.join("h.ckpt"), &big).expect("write");
         let err = run_case(&text, &set(0.1), 0.01, &b, "h", every).unwrap_err();
         assert!(err.to_string().contains("h.ckpt"), "{err}");
         let _ = std::fs::remove_dir_all(&dir);
