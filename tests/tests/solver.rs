@@ -44,6 +44,17 @@ fn deterministic_across_thread_counts_with_amg() {
     ]);
 }
 
+/// The same with the air ghosts (their lattice sites, parents and pair lists are built
+/// in parallel; ARCHITECTURE.md, "Air ghosts").
+#[test]
+fn deterministic_across_thread_counts_with_air_ghosts() {
+    deterministic_with(&[
+        "particles.d0=0.02",
+        "time.dt=2e-4",
+        "free_surface.air_ghosts=true",
+    ]);
+}
+
 fn deterministic_with(overrides: &[&str]) {
     let name = "dam_break_2d.toml";
     let run = |threads: usize| {

@@ -163,11 +163,11 @@ fn reference(name: &str, kind: &str, t: usize, z: usize) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// Dam-break surge front at d0 = 0.02 m against Martin & Moyce (1952, n² = 2) and
-/// Koshizuka & Oka (1996) for T = t√(2g/L) ≤ 2.5.
-#[test]
-fn dam_break_front_coarse() {
-    let (mut s, probes, mut v) = solver2("dam_break_2d.toml", &["particles.d0=0.02"]);
+/// Runs the 2D dam break with `overrides` to T = t√(2g/L) = 2.6 and returns the
+/// largest |ΔZ| of the surge front against Martin & Moyce (1952, n² = 2) and
+/// Koshizuka & Oka (1996) for T ≤ 2.5, the front history (T, Z) and the particles lost.
+fn dam_break_front(overrides: &[&str]) -> (f64, Vec<(f64, f64)>, u64) {
+    let (mut s, probes, mut v) = solver2("dam_break_2d.toml", overrides);
     let l: f64 = 0.2;
     let tt = (2.0 * 9.81 / l).sqrt();
     let t_end = 2.6 / tt;
@@ -193,10 +193,33 @@ fn dam_break_front_coarse() {
             }
         }
     }
+    let lost = s.state().n_lost;
+    (worst, front, lost)
+}
+
+/// Dam-break surge front at d0 = 0.02 m against Martin & Moyce (1952, n² = 2) and
+/// Koshizuka & Oka (1996) for T = t√(2g/L) ≤ 2.5.
+#[test]
+fn dam_break_front_coarse() {
+    let (worst, front, _) = dam_break_front(&["particles.d0=0.02"]);
     eprintln!("coarse dam break: max |ΔZ| = {worst:.3} for T ≤ 2.5");
     // Measured 0.25–0.3 at d0 = 0.01–0.02 (the simulated front leads the experiments,
     // whose early data include the gate opening); the issue's aim is 0.1.
     assert!(worst < 0.35, "max |ΔZ| = {worst:.3}");
     // The front moves forward monotonically (no spurious retreat of the leading edge).
+    assert!(front.windows(2).all(|w| w[1].1 >= w[0].1 - 0.02));
+}
+
+/// The same dam break with air ghosts at the case's α = 0.15 (ARCHITECTURE.md, "Air
+/// ghosts"): it runs (before the ghosts were taken out of the α-term's density it blew
+/// up at 0.1 s), loses no particle, and its front is closer to the experiments than
+/// with the paper's forms (measured max |ΔZ| 0.207 against 0.284).
+#[test]
+fn dam_break_front_air_ghosts_coarse() {
+    let (worst, front, lost) =
+        dam_break_front(&["particles.d0=0.02", "free_surface.air_ghosts=true"]);
+    eprintln!("coarse dam break, air ghosts: max |ΔZ| = {worst:.3} for T ≤ 2.5, {lost} lost");
+    assert_eq!(lost, 0, "particles lost");
+    assert!(worst < 0.25, "max |ΔZ| = {worst:.3}");
     assert!(front.windows(2).all(|w| w[1].1 >= w[0].1 - 0.02));
 }

@@ -689,8 +689,6 @@ impl<const D: usize> Solver<D> {
         let u_star = &sc.u_star;
         let free_surface = &p.free_surface;
         let ghosts = self.params.air_ghosts;
-        let mass = self.params.mass();
-        let kernel = &self.kernel;
         let air = &sc.air;
         let split = self.params.exact_projection.is_some();
         sc.rhs.resize(n, 0.0);
@@ -722,12 +720,12 @@ impl<const D: usize> Solver<D> {
                         diag -= 2.0 * v * g * r2 / (r2 + eta2);
                     }
                 }
-                let mut rho_i = p.rho[i];
                 if ghosts {
                     // Air ghosts (crate::ghosts) carry their parent's velocity in the
-                    // divergence, sit at p = 0 in the Morris Laplacian, and complete the
-                    // density's kernel support, so that the surface rows carry no
-                    // truncation deficit.
+                    // divergence and sit at p = 0 in the Morris Laplacian. They are not
+                    // counted in the α-term's density: their sites stay on the initial
+                    // lattice while a moving face leaves it, and the ghost-completed
+                    // density then errs both ways (ARCHITECTURE.md, "Air ghosts").
                     for &(g, f) in &air.r_pairs[air.r_start[i]..air.r_start[i + 1]] {
                         let g = g as usize;
                         let x = p.pos[i] - air.pos[g];
@@ -738,20 +736,17 @@ impl<const D: usize> Solver<D> {
                         };
                         div += v * (uj - u_star[i]).dot(&x) * f;
                         diag -= 2.0 * v * f * r2 / (r2 + eta2);
-                        rho_i += mass * kernel.w(r2.sqrt());
                     }
                 }
-                let deficit = p.rho_ref[i] - rho_i;
-                // Dummies, and (without air ghosts) fluid particles with a free-surface
-                // neighbour, relax only compression: there the density deficit is kernel
-                // truncation (a wall's outer layers, partial wetting, the surface rows),
-                // not a density error, and relaxing it creates suction (ARCHITECTURE.md,
-                // "α-term").
+                let deficit = p.rho_ref[i] - p.rho[i];
+                // Dummies, and fluid particles with a free-surface neighbour, relax only
+                // compression: there the density deficit is kernel truncation (a wall's
+                // outer layers, partial wetting, the surface rows), not a density error,
+                // and relaxing it creates suction (ARCHITECTURE.md, "α-term").
                 let truncated = p.kind[i] == Kind::Wall
-                    || !ghosts
-                        && nl.j[nl.start[i]..nl.start[i + 1]]
-                            .iter()
-                            .any(|&j| free_surface[j as usize]);
+                    || nl.j[nl.start[i]..nl.start[i + 1]]
+                        .iter()
+                        .any(|&j| free_surface[j as usize]);
                 let deficit = if truncated { deficit.min(0.0) } else { deficit };
                 let relax = alpha * deficit / (dt * dt);
                 if split {
