@@ -212,8 +212,9 @@ fn dam_break_front_coarse() {
 
 /// The same dam break with air ghosts at the case's α = 0.15 (ARCHITECTURE.md, "Air
 /// ghosts"): it runs (before the ghosts were taken out of the α-term's density it blew
-/// up at 0.1 s), loses no particle, and its front is closer to the experiments than
-/// with the paper's forms (measured max |ΔZ| 0.207 against 0.284).
+/// up at 0.1 s), loses no particle, and at this resolution its front is closer to the
+/// experiments than with the paper's forms (measured max |ΔZ| 0.207 against 0.284; at
+/// d0 = 0.01 the two are alike, 0.344 against 0.323, docs/validation.md).
 #[test]
 fn dam_break_front_air_ghosts_coarse() {
     let (worst, front, lost) =
