@@ -440,7 +440,8 @@ fn write_figures(path: &Path, fig: &serde_json::Value) -> Result<()> {
 
 /// The `PREFIX*.csv` run files in `out`, sorted by name.
 fn runs_with_prefix(out: &Path, prefix: &str) -> Result<Vec<PathBuf>> {
-    let mut runs: Vec<PathBuf> = std::fs::read_dir(out)?
+    let mut runs: Vec<PathBuf> = std::fs::read_dir(out)
+        .with_context(|| format!("cannot read the run folder {}", out.display()))?
         .filter_map(|e| e.ok())
         .map(|e| e.path())
         .filter(|p| {
@@ -1276,6 +1277,15 @@ mod tests {
     fn case() -> String {
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
         std::fs::read_to_string(root.join("cases/hydrostatic_2d.toml")).expect("case")
+    }
+
+    /// `report` on a folder that does not exist names it.
+    #[test]
+    fn report_of_a_missing_folder_names_it() {
+        let dir = std::env::temp_dir().join(format!("isph-validate-none-{}", std::process::id()));
+        let err = report_all(&dir, &dir).unwrap_err();
+        let msg = format!("{err:#}");
+        assert!(msg.contains(&dir.display().to_string()), "{msg}");
     }
 
     /// `report` on a folder with only a Zhou run reports it (it used to stop at the
