@@ -67,36 +67,57 @@ fn hydrostatic_tank_two_seconds_coarse() {
     assert!(ke_late.is_finite());
 }
 
-/// The same still tank with air ghosts (`free_surface.air_ghosts = true`, the adjoint
-/// gradient; ARCHITECTURE.md, "Air ghosts"): p_bottom within 2 %, nobody leaves, and
-/// the kinetic energy over [1.5, 2] s stays at the noise level — below 0.02 J/m, where
-/// the paper's gradient forms reach 0.82 J/m and grow (measured ≈ 2e-3 J/m here).
-#[test]
-fn hydrostatic_tank_air_ghosts_coarse() {
-    let (mut s, probes, mut v) = solver2(
-        "hydrostatic_2d.toml",
-        &["particles.d0=0.02", "free_surface.air_ghosts=true"],
-    );
+/// Runs the still tank (cases/hydrostatic_2d.toml at d0 = 0.02 m) with `overrides` to
+/// 2 s and returns p_bottom averaged over [1.5, 2] s, the mean kinetic energy (J/m)
+/// over [0.25, 0.5] s and over [1.5, 2] s (sampled every 50 steps), and the particles lost.
+fn still_tank(overrides: &[&str]) -> (f64, f64, f64, u64) {
+    let mut all = vec!["particles.d0=0.02"];
+    all.extend_from_slice(overrides);
+    let (mut s, probes, mut v) = solver2("hydrostatic_2d.toml", &all);
     let m = 1000.0 * 0.02 * 0.02;
-    let (mut p_acc, mut ke_acc, mut n) = (0.0, 0.0, 0);
+    let (mut p_acc, mut n) = (0.0, 0);
+    let (mut ke_early, mut n_early, mut ke_late) = (0.0, 0, 0.0);
     let mut k = 0u64;
     while s.time() < 2.0 - 1e-9 {
         s.step(2.0 - s.time()).unwrap();
         k += 1;
-        if !k.is_multiple_of(50) || s.time() < 1.5 {
+        let t = s.time();
+        let early = (0.25..=0.5).contains(&t);
+        if !k.is_multiple_of(50) || !(early || t >= 1.5) {
             continue;
         }
         let p = s.particles();
-        ke_acc += (0..p.len())
+        let ke = (0..p.len())
             .filter(|&i| p.kind[i] == Kind::Fluid)
             .map(|i| 0.5 * m * p.vel[i].norm_squared())
             .sum::<f64>();
-        s.evaluate_probes(&probes, &mut v);
-        p_acc += v[0];
-        n += 1;
+        if early {
+            ke_early += ke;
+            n_early += 1;
+        } else {
+            ke_late += ke;
+            s.evaluate_probes(&probes, &mut v);
+            p_acc += v[0];
+            n += 1;
+        }
     }
-    assert_eq!(s.state().n_lost, 0, "particles lost");
-    let (p, ke) = (p_acc / n as f64, ke_acc / n as f64);
+    (
+        p_acc / n as f64,
+        ke_early / n_early as f64,
+        ke_late / n as f64,
+        s.state().n_lost,
+    )
+}
+
+/// The same still tank with air ghosts (`free_surface.air_ghosts = true`, the adjoint
+/// gradient; ARCHITECTURE.md, "Air ghosts"): p_bottom within 2 %, nobody leaves, and
+/// the kinetic energy over [1.5, 2] s stays at the noise level — below 0.02 J/m, where
+/// the paper's gradient forms reach 0.82 J/m and grow (measured 7.5e-4 J/m here,
+/// p_bottom −0.61 %; 2.3e-3 J/m and −0.42 % before the ghosts' Dirichlet correction).
+#[test]
+fn hydrostatic_tank_air_ghosts_coarse() {
+    let (p, _, ke, lost) = still_tank(&["free_surface.air_ghosts=true"]);
+    assert_eq!(lost, 0, "particles lost");
     let exact = 1000.0 * 9.81 * (0.4 - 0.005);
     let err = (p - exact) / exact;
     eprintln!(
@@ -104,6 +125,31 @@ fn hydrostatic_tank_air_ghosts_coarse() {
         100.0 * err
     );
     assert!(err.abs() < 0.02, "p_bottom {p:.1} vs {exact:.1}");
+    assert!(ke < 0.02, "kinetic energy {ke:.3e} J/m over [1.5, 2] s");
+}
+
+/// The still tank with air ghosts and the Neumann wall rows (`ppe.wall_rows =
+/// "neumann"`; ARCHITECTURE.md, "Wall rows"): the hydrostatic pressure solves the PPE
+/// on the still lattice, so the start is quieter and p_bottom closer. Measured: mean
+/// E_k over [0.25, 0.5] s 7.5e-6 J/m (the paper's wall rows with the same ghosts
+/// 2.8e-5), p_bottom −0.11 % over [1.5, 2] s (−0.61 %); over [1.5, 2] s the two are
+/// alike (7.2e-4 against 7.5e-4 J/m).
+#[test]
+fn hydrostatic_tank_neumann_wall_rows_coarse() {
+    let (p, ke_early, ke, lost) =
+        still_tank(&["free_surface.air_ghosts=true", "ppe.wall_rows=neumann"]);
+    assert_eq!(lost, 0, "particles lost");
+    let exact = 1000.0 * 9.81 * (0.4 - 0.005);
+    let err = (p - exact) / exact;
+    eprintln!(
+        "coarse still tank, Neumann wall rows: p_bottom {p:.1} Pa ({:+.2} %), E_k {ke_early:.3e} J/m over [0.25, 0.5] s, {ke:.3e} over [1.5, 2] s",
+        100.0 * err
+    );
+    assert!(err.abs() < 0.005, "p_bottom {p:.1} vs {exact:.1}");
+    assert!(
+        ke_early < 2e-5,
+        "kinetic energy {ke_early:.3e} J/m over [0.25, 0.5] s"
+    );
     assert!(ke < 0.02, "kinetic energy {ke:.3e} J/m over [1.5, 2] s");
 }
 
@@ -222,5 +268,24 @@ fn dam_break_front_air_ghosts_coarse() {
     eprintln!("coarse dam break, air ghosts: max |ΔZ| = {worst:.3} for T ≤ 2.5, {lost} lost");
     assert_eq!(lost, 0, "particles lost");
     assert!(worst < 0.25, "max |ΔZ| = {worst:.3}");
+    assert!(front.windows(2).all(|w| w[1].1 >= w[0].1 - 0.02));
+}
+
+/// The dam break with air ghosts and the Neumann wall rows (`ppe.wall_rows =
+/// "neumann"`, α = 0.15): no particle lost, and the front closer to the experiments
+/// than with the paper's wall rows (measured max |ΔZ| 0.139 for T ≤ 2.5 against 0.207
+/// with ghosts and 0.284 with the paper's forms).
+#[test]
+fn dam_break_front_neumann_wall_rows_coarse() {
+    let (worst, front, lost) = dam_break_front(&[
+        "particles.d0=0.02",
+        "free_surface.air_ghosts=true",
+        "ppe.wall_rows=neumann",
+    ]);
+    eprintln!(
+        "coarse dam break, Neumann wall rows: max |ΔZ| = {worst:.3} for T ≤ 2.5, {lost} lost"
+    );
+    assert_eq!(lost, 0, "particles lost");
+    assert!(worst < 0.18, "max |ΔZ| = {worst:.3}");
     assert!(front.windows(2).all(|w| w[1].1 >= w[0].1 - 0.02));
 }

@@ -4,7 +4,7 @@ use crate::schema::{Case, ProbeSpec};
 use crate::{CaseError, LoadedCase};
 use isph_core::{
     Aabb, CgParams, Kind, Params, Particles, Probe, ProbeKind, Smagorinsky, SurfaceCriterion,
-    TimeStepping, NO_BODY,
+    TimeStepping, WallRows, NO_BODY,
 };
 use nalgebra::SVector;
 
@@ -258,6 +258,10 @@ impl LoadedCase {
             surface_threshold: threshold,
             air_ghosts: c.free_surface.air_ghosts.unwrap_or(false),
             exact_projection: c.ppe.exact_projection,
+            wall_rows: match c.ppe.wall_rows {
+                crate::schema::WallRowsKind::Morris => WallRows::Morris,
+                crate::schema::WallRowsKind::Neumann => WallRows::Neumann,
+            },
             surface_criterion: match c.free_surface.criterion {
                 crate::schema::SurfaceTest::NeighbourCount => SurfaceCriterion::NeighbourCount,
                 crate::schema::SurfaceTest::Density => SurfaceCriterion::Density {

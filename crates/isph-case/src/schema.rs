@@ -112,6 +112,23 @@ pub struct Ppe {
     /// Absent: the Morris Laplacian (the paper's).
     #[serde(default)]
     pub exact_projection: Option<f64>,
+    /// How the dummy wall particles' rows enter the Morris Laplacian: `"morris"` (the
+    /// paper's, default: coupled to every neighbour) or `"neumann"` (an extension:
+    /// coupled to fluid only, fluid–dummy weights halved, so that the wall rows are a
+    /// discrete Neumann condition and the hydrostatic pressure solves the still lattice).
+    #[serde(default)]
+    pub wall_rows: WallRowsKind,
+}
+
+/// How the dummies' PPE rows are built, by name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WallRowsKind {
+    /// Coupled to every neighbour (Asai 2012).
+    #[default]
+    Morris,
+    /// Coupled to fluid only, fluid–dummy weights halved.
+    Neumann,
 }
 
 /// The CG preconditioner, by name.
@@ -133,6 +150,7 @@ impl Default for Ppe {
             max_iterations: default_max_iter(),
             preconditioner: PreconditionerKind::Jacobi,
             exact_projection: None,
+            wall_rows: WallRowsKind::Morris,
         }
     }
 }

@@ -230,3 +230,21 @@ fn exact_projection_needs_the_air_ghosts_and_a_positive_weight() {
     let c = load_str(HYDRO, &[ghosts, "ppe.exact_projection=1e-2".into()]).unwrap();
     assert_eq!(c.ppe.exact_projection, Some(1e-2));
 }
+
+#[test]
+fn wall_rows_are_chosen_by_name() {
+    let c = load_str(HYDRO, &[]).unwrap();
+    assert_eq!(
+        c.build::<2>().unwrap().params.wall_rows,
+        isph_core::WallRows::Morris
+    );
+    let c = load_str(HYDRO, &["ppe.wall_rows=neumann".into()]).unwrap();
+    assert_eq!(
+        c.build::<2>().unwrap().params.wall_rows,
+        isph_core::WallRows::Neumann
+    );
+    let e = load_str(HYDRO, &["ppe.wall_rows=mirror".into()])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("mirror") || e.contains("unknown variant"), "{e}");
+}

@@ -39,6 +39,9 @@ pub struct AirGhosts<const D: usize> {
     pub r_start: Vec<usize>,
     /// See `r_start`.
     pub r_pairs: Vec<(u32, f64)>,
+    /// Outward unit normal n̂ = −Σ_j V_j ∇_iW_ij / |…| of each free-surface fluid
+    /// particle, zero for every other particle.
+    pub normal: Vec<SVector<f64, D>>,
     c_start: Vec<usize>,
     keys: Vec<u64>,
     valid: Vec<bool>,
@@ -169,6 +172,13 @@ impl<const D: usize> AirGhosts<D> {
                 }
             }
         };
+        resize_slack(&mut self.normal, n, SVector::<f64, D>::zeros());
+        self.normal
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(i, nh)| *nh = normal(i).unwrap_or_else(SVector::zeros));
+        let normals = &self.normal;
+        let normal = |i: usize| (normals[i] != SVector::<f64, D>::zeros()).then_some(normals[i]);
         resize_slack(&mut self.cursor, n, 0);
         self.cursor.par_iter_mut().enumerate().for_each(|(i, cnt)| {
             *cnt = 0;

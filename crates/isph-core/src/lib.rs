@@ -30,6 +30,7 @@ pub use error::SolverError;
 pub use kernel::QuinticSpline;
 pub use params::{
     Aabb, CgParams, Params, Preconditioner, Shifting, Smagorinsky, SurfaceCriterion, TimeStepping,
+    WallRows,
 };
 pub use particles::{Kind, Particles, NO_BODY};
 pub use probes::{Probe, ProbeKind};

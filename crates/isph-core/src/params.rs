@@ -100,6 +100,24 @@ pub struct CgParams {
     pub preconditioner: Preconditioner,
 }
 
+/// How the dummy wall particles' rows enter the Morris Laplacian (Asai 2012,
+/// Eq. (2.21)) of the PPE (ARCHITECTURE.md, "Wall rows").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum WallRows {
+    /// The paper's: a dummy is a PPE unknown coupled to every neighbour, fluid and
+    /// dummy alike.
+    #[default]
+    Morris,
+    /// A dummy's row couples to fluid (and air ghosts) only, and the fluid–dummy
+    /// coefficients are halved in both rows: with zero-velocity dummies in the
+    /// difference divergence, the dummy row is then a discrete Neumann condition,
+    /// p_d − p_f = (ρ0/Δt)(u*_f − u_d)·(x_d − x_f) in the mean, and the hydrostatic
+    /// pressure solves every row of the still lattice (the paper's rows leave the
+    /// fluid's pressure gradient about 10 % short: part of the wall flux leaks along
+    /// the dummy layers to the air above the waterline).
+    Neumann,
+}
+
 /// All parameters of a run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Params<const D: usize> {
@@ -131,6 +149,8 @@ pub struct Params<const D: usize> {
     /// dummy pressures that G does not see (ARCHITECTURE.md, "Exact projection").
     /// `None` is the Morris Laplacian (the paper's).
     pub exact_projection: Option<f64>,
+    /// How the dummy wall particles' rows enter the Morris Laplacian of the PPE.
+    pub wall_rows: WallRows,
     /// Time step selection.
     pub time_stepping: TimeStepping,
     /// Linear solver settings.

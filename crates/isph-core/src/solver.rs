@@ -3,7 +3,7 @@
 use crate::error::SolverError;
 use crate::kernel::QuinticSpline;
 use crate::neighbours::{par_rows_mut, Grid, NeighbourList};
-use crate::params::{Params, SurfaceCriterion, TimeStepping};
+use crate::params::{Params, SurfaceCriterion, TimeStepping, WallRows};
 use crate::particles::{Kind, Particles};
 use crate::pcg::{self, CsrMatrix, PcgScratch};
 use nalgebra::SVector;
@@ -132,7 +132,13 @@ struct Scratch<const D: usize> {
     op_grad: Vec<SVector<f64, D>>,
     rhs_alpha: Vec<f64>,
     x_alpha: Vec<f64>,
+    air_owner: Vec<u32>,
 }
+
+/// Smallest fraction θ of a particle–air pair that lies in the fluid
+/// (`Solver::assemble`): the Morris coefficient to an air neighbour is scaled by at
+/// most 1/θ = 10 (Gibou et al. 2002 clamp small θ in the same way).
+const THETA_MIN: f64 = 0.1;
 
 /// A stabilized-ISPH solver in `D` dimensions: parameters, state and scratch kept apart.
 #[derive(Debug, Clone)]
@@ -691,6 +697,57 @@ impl<const D: usize> Solver<D> {
         let ghosts = self.params.air_ghosts;
         let air = &sc.air;
         let split = self.params.exact_projection.is_some();
+        let neumann = self.params.wall_rows == WallRows::Neumann;
+        let half_d0 = 0.5 * self.params.d0;
+        // With air ghosts, the free-surface fluid particle nearest to each dummy above
+        // the waterline (an air dummy: inactive, flagged as surface), or u32::MAX.
+        sc.air_owner.resize(n, u32::MAX);
+        sc.air_owner.par_iter_mut().enumerate().for_each(|(j, o)| {
+            *o = u32::MAX;
+            if !ghosts || p.kind[j] != Kind::Wall || active[j] || !free_surface[j] {
+                return;
+            }
+            let mut best = f64::INFINITY;
+            let mut nearest = usize::MAX;
+            for &k in &nl.j[nl.start[j]..nl.start[j + 1]] {
+                let k = k as usize;
+                let d = (p.pos[k] - p.pos[j]).norm_squared();
+                if p.kind[k] == Kind::Fluid && d < best {
+                    (best, nearest) = (d, k);
+                }
+            }
+            if nearest != usize::MAX && free_surface[nearest] {
+                *o = nearest as u32;
+            }
+        });
+        let air_owner = &sc.air_owner;
+        // Dirichlet p = 0 at the free surface, not at the air point (Gibou et al. 2002,
+        // the ghost-fluid method): with the surface half a spacing outside its owner
+        // (a surface particle a, outward normal n̂), the pair from row i to the air point
+        // y crosses it at the fraction θ = (n̂·x_a + d0/2 − n̂·x_i)/(n̂·(y − x_i)), and
+        // the linear pressure through p = 0 there puts −p_i (1 − θ)/θ at y: in the row
+        // of i only the coefficient changes, by 1/θ (the matrix stays symmetric).
+        let air_scale = |i: usize, y: &SVector<f64, D>, a: usize| -> f64 {
+            let nh = air.normal[a];
+            let den = nh.dot(&(y - p.pos[i]));
+            if den <= 0.0 {
+                return 1.0;
+            }
+            let theta = (nh.dot(&p.pos[a]) + half_d0 - nh.dot(&p.pos[i])) / den;
+            1.0 / theta.clamp(THETA_MIN, 1.0)
+        };
+        // Weight of the pair (i, j) in the Morris Laplacian (WallRows).
+        let pair_scale = |i: usize, j: usize| -> f64 {
+            let mut s = match (neumann, p.kind[i], p.kind[j]) {
+                (true, Kind::Wall, Kind::Wall) => 0.0,
+                (true, Kind::Wall, Kind::Fluid) | (true, Kind::Fluid, Kind::Wall) => 0.5,
+                _ => 1.0,
+            };
+            if air_owner[j] != u32::MAX && s > 0.0 {
+                s *= air_scale(i, &p.pos[j], air_owner[j] as usize);
+            }
+            s
+        };
         sc.rhs.resize(n, 0.0);
         sc.rhs_alpha.resize(n, 0.0);
         sc.diag.resize(n, 0.0);
@@ -717,7 +774,7 @@ impl<const D: usize> Solver<D> {
                     div += v * (u_star[j] - u_star[i]).dot(&x) * g;
                     if !excluded[j] {
                         // Eq. (2.21): coefficient of (p_i − p_j) is 2 V_j (r·∇W)/(r²+η²).
-                        diag -= 2.0 * v * g * r2 / (r2 + eta2);
+                        diag -= pair_scale(i, j) * 2.0 * v * g * r2 / (r2 + eta2);
                     }
                 }
                 if ghosts {
@@ -735,7 +792,14 @@ impl<const D: usize> Solver<D> {
                             par => u_star[par as usize],
                         };
                         div += v * (uj - u_star[i]).dot(&x) * f;
-                        diag -= 2.0 * v * f * r2 / (r2 + eta2);
+                        let mut scale = match (neumann, p.kind[i]) {
+                            (true, Kind::Wall) => 0.5,
+                            _ => 1.0,
+                        };
+                        if air.parent[g] != u32::MAX {
+                            scale *= air_scale(i, &air.pos[g], air.parent[g] as usize);
+                        }
+                        diag -= scale * 2.0 * v * f * r2 / (r2 + eta2);
                     }
                 }
                 let deficit = p.rho_ref[i] - p.rho[i];
@@ -772,7 +836,7 @@ impl<const D: usize> Solver<D> {
                 *c = if active[j] {
                     let x = p.pos[i] - p.pos[j];
                     let r2 = x.norm_squared();
-                    -2.0 * v * nl.grad[k] * r2 / (r2 + eta2)
+                    -pair_scale(i, j) * 2.0 * v * nl.grad[k] * r2 / (r2 + eta2)
                 } else {
                     0.0
                 };
@@ -1432,6 +1496,7 @@ mod tests {
             surface_criterion: SurfaceCriterion::Density { ratio: 0.95 },
             air_ghosts: true,
             exact_projection: None,
+            wall_rows: WallRows::Morris,
             time_stepping: TimeStepping::Fixed { dt: 1e-4 },
             cg: CgParams {
                 tolerance: 1e-9,
@@ -1569,6 +1634,43 @@ mod tests {
     /// rest leaves almost no velocity (ARCHITECTURE.md, "Exact projection"), where the
     /// Morris Laplacian, whose pressure does not balance gravity, leaves a good fraction
     /// of g Δt.
+    /// One step from rest on the still lattice with air ghosts: with the paper's wall
+    /// rows the Morris PPE's pressure gradient falls about 10 % short of ρ g in the bulk
+    /// (part of the floor's wall flux leaks along the dummy layers to the air dummies
+    /// above the waterline), so the bulk starts to fall; with the Neumann wall rows the
+    /// hydrostatic pressure solves the rows and what is left sits in the top two rows
+    /// (ARCHITECTURE.md, "Wall rows").
+    #[test]
+    fn neumann_wall_rows_hold_the_hydrostatic_pressure() {
+        let gdt = 9.81e-4;
+        let after_one_step = |rows: WallRows| {
+            let mut s = tank(0.0);
+            s.params.wall_rows = rows;
+            s.step(f64::INFINITY).unwrap();
+            let p = &s.state.particles;
+            let fluid = (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid);
+            let max = fluid.clone().map(|i| p.vel[i].norm()).fold(0.0, f64::max);
+            // Mean vertical velocity below the top two rows (y < 0.16 m).
+            let bulk: Vec<f64> = fluid
+                .filter(|&i| p.pos[i].y < 0.16)
+                .map(|i| p.vel[i].y)
+                .collect();
+            (
+                max / gdt,
+                bulk.iter().sum::<f64>() / bulk.len() as f64 / gdt,
+            )
+        };
+        let (morris_max, morris_bulk) = after_one_step(WallRows::Morris);
+        let (neumann_max, neumann_bulk) = after_one_step(WallRows::Neumann);
+        // Measured: Morris rows max 0.586, bulk −0.213; Neumann rows 0.088, +0.008.
+        let msg = format!(
+            "max |u| / bulk mean u_y in g dt: Morris rows {morris_max:.3} / {morris_bulk:+.4}, \
+             Neumann rows {neumann_max:.3} / {neumann_bulk:+.4}"
+        );
+        assert!(morris_bulk < -0.1 && morris_max > 0.4, "{msg}");
+        assert!(neumann_bulk.abs() < 0.02 && neumann_max < 0.15, "{msg}");
+    }
+
     #[test]
     fn exact_projection_holds_the_still_lattice() {
         let gdt = 9.81e-4;
