@@ -1630,10 +1630,6 @@ mod tests {
         }
     }
 
-    /// The hydrostatic lattice is a fixed point of the exact projection: one step from
-    /// rest leaves almost no velocity (ARCHITECTURE.md, "Exact projection"), where the
-    /// Morris Laplacian, whose pressure does not balance gravity, leaves a good fraction
-    /// of g Δt.
     /// One step from rest on the still lattice with air ghosts: with the paper's wall
     /// rows the Morris PPE's pressure gradient falls about 10 % short of ρ g in the bulk
     /// (part of the floor's wall flux leaks along the dummy layers to the air dummies
@@ -1671,6 +1667,10 @@ mod tests {
         assert!(neumann_bulk.abs() < 0.02 && neumann_max < 0.15, "{msg}");
     }
 
+    /// The hydrostatic lattice is a fixed point of the exact projection: one step from
+    /// rest leaves almost no velocity (ARCHITECTURE.md, "Exact projection"), where the
+    /// Morris Laplacian, whose pressure does not balance gravity, leaves a good fraction
+    /// of g Δt.
     #[test]
     fn exact_projection_holds_the_still_lattice() {
         let gdt = 9.81e-4;
