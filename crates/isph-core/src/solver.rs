@@ -701,25 +701,28 @@ impl<const D: usize> Solver<D> {
         let half_d0 = 0.5 * self.params.d0;
         // With air ghosts, the free-surface fluid particle nearest to each dummy above
         // the waterline (an air dummy: inactive, flagged as surface), or u32::MAX.
+        // Without ghosts it stays all u32::MAX (`ghosts` is a fixed parameter).
         sc.air_owner.resize(n, u32::MAX);
-        sc.air_owner.par_iter_mut().enumerate().for_each(|(j, o)| {
-            *o = u32::MAX;
-            if !ghosts || p.kind[j] != Kind::Wall || active[j] || !free_surface[j] {
-                return;
-            }
-            let mut best = f64::INFINITY;
-            let mut nearest = usize::MAX;
-            for &k in &nl.j[nl.start[j]..nl.start[j + 1]] {
-                let k = k as usize;
-                let d = (p.pos[k] - p.pos[j]).norm_squared();
-                if p.kind[k] == Kind::Fluid && d < best {
-                    (best, nearest) = (d, k);
+        if ghosts {
+            sc.air_owner.par_iter_mut().enumerate().for_each(|(j, o)| {
+                *o = u32::MAX;
+                if p.kind[j] != Kind::Wall || active[j] || !free_surface[j] {
+                    return;
                 }
-            }
-            if nearest != usize::MAX && free_surface[nearest] {
-                *o = nearest as u32;
-            }
-        });
+                let mut best = f64::INFINITY;
+                let mut nearest = usize::MAX;
+                for &k in &nl.j[nl.start[j]..nl.start[j + 1]] {
+                    let k = k as usize;
+                    let d = (p.pos[k] - p.pos[j]).norm_squared();
+                    if p.kind[k] == Kind::Fluid && d < best {
+                        (best, nearest) = (d, k);
+                    }
+                }
+                if nearest != usize::MAX && free_surface[nearest] {
+                    *o = nearest as u32;
+                }
+            });
+        }
         let air_owner = &sc.air_owner;
         // Dirichlet p = 0 at the free surface, not at the air point (Gibou et al. 2002,
         // the ghost-fluid method): with the surface half a spacing outside its owner
