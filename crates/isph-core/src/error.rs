@@ -48,6 +48,24 @@ pub enum SolverError {
         /// Its position (m), padded with zeros to three components.
         position: [f64; 3],
     },
+    /// Every fluid particle has left the domain: the run has nothing left to simulate
+    /// (a blow-up that threw the water out, or water that drained from an open tank).
+    /// Raised before the step changes anything, so the state stays that of the last
+    /// committed step.
+    #[error(
+        "no fluid left: the last {remaining} fluid particle(s) left the domain at step {step} \
+         (t = {time:.6} s), {lost} removed before"
+    )]
+    FluidLost {
+        /// Index of the step that failed.
+        step: u64,
+        /// Simulated time at the start of that step (s).
+        time: f64,
+        /// Fluid particles that were still in the domain after the last committed step.
+        remaining: usize,
+        /// Particles removed at earlier steps.
+        lost: u64,
+    },
     /// Parameters or initial particles that cannot be simulated.
     #[error("invalid solver setup: {0}")]
     InvalidSetup(String),

@@ -428,6 +428,20 @@ impl<const D: usize> Solver<D> {
                 }
             });
         }
+        // With no fluid left in the domain there is nothing to step: an error, raised
+        // before anything is moved, so the state stays the last committed one.
+        let live_fluid = (0..n)
+            .into_par_iter()
+            .filter(|&i| p.kind[i] == Kind::Fluid && sc.cells[i][0] != OUT)
+            .count();
+        if live_fluid == 0 {
+            return Err(SolverError::FluidLost {
+                step: st.step,
+                time: st.time,
+                remaining: p.kind.iter().filter(|k| **k == Kind::Fluid).count(),
+                lost: st.n_lost,
+            });
+        }
         // Stable counting sort by linear cell index; lost particles go to an extra
         // bucket at the end and are cut off.
         let nc = grid.n_cells();
@@ -1515,6 +1529,66 @@ mod tests {
             },
         };
         Solver::new(params, p).unwrap()
+    }
+
+    /// A free block of water (5 × 5 particles, no walls) that falls out of the bottom
+    /// of the domain: the rows that leave are removed and counted, and the step at which
+    /// the last row would leave is an error naming that, which changes nothing.
+    #[test]
+    fn losing_all_the_fluid_is_an_error_that_keeps_the_last_state() {
+        let d0 = 0.02;
+        let mut p = Particles::<2>::default();
+        for i in 0..5 {
+            for j in 0..5 {
+                p.pos.push(SVector::<f64, 2>::new(
+                    0.1 + i as f64 * d0,
+                    0.02 + j as f64 * d0,
+                ));
+                p.vel.push(SVector::zeros());
+                p.rho.push(1000.0);
+                p.p.push(0.0);
+                p.kind.push(Kind::Fluid);
+                p.body.push(NO_BODY);
+                p.id.push(p.id.len() as u32);
+                p.free_surface.push(false);
+                p.rho_ref.push(1000.0);
+            }
+        }
+        let mut params = tank(0.0).params().clone();
+        params.air_ghosts = false;
+        params.time_stepping = TimeStepping::Fixed { dt: 1e-3 };
+        params.domain = Aabb {
+            min: SVector::<f64, 2>::new(0.0, 0.0),
+            max: SVector::<f64, 2>::new(0.3, 0.3),
+        };
+        let mut s = Solver::new(params, p).unwrap();
+        let err = loop {
+            match s.step(f64::INFINITY) {
+                Ok(_) => assert!(s.time() < 1.0, "the block never left the domain"),
+                Err(e) => break e,
+            }
+        };
+        let (step, time) = (s.state().step, s.time());
+        match &err {
+            SolverError::FluidLost {
+                step: es,
+                remaining,
+                lost,
+                ..
+            } => {
+                assert_eq!(*es, step);
+                // The block leaves row by row; the top row is the last.
+                assert_eq!(*remaining, 5);
+                assert_eq!(*lost, 20);
+            }
+            other => panic!("expected FluidLost, got {other}"),
+        }
+        assert!(err.to_string().contains("no fluid left"), "{err}");
+        // Nothing was committed: the last state is intact and a retry fails the same way.
+        assert_eq!(s.state().particles.len(), 5);
+        assert_eq!(s.state().n_lost, 20);
+        assert_eq!(s.step(f64::INFINITY).unwrap_err(), err);
+        assert_eq!((s.state().step, s.time()), (step, time));
     }
 
     #[test]
