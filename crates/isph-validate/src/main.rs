@@ -13,6 +13,8 @@ use std::rc::Rc;
 
 use isph_io::plot;
 
+mod stiffness;
+
 #[derive(Parser)]
 #[command(
     name = "isph-validate",
@@ -139,6 +141,29 @@ enum Cmd {
         /// End of the averaging window (s).
         #[arg(long, default_value_t = 1.0)]
         t1: f64,
+    },
+    /// Linear stability of a 2D case's initial still lattice (see the `stiffness`
+    /// module): measure the one-step stiffness K = ∂(Δu/Δt)/∂x of the fluid positions
+    /// by central differences (4N + 1 solver steps for N fluid particles) and print its
+    /// fastest-growing modes, σ = |Re √λ|; writes `<out>/stiffness.json`. Meant for
+    /// coarse lattices (2N ≤ 4000), e.g. `--set particles.d0=0.02 --set ppe.alpha=0`.
+    Stiffness {
+        /// The case file [default: the repository's cases/hydrostatic_2d.toml].
+        #[arg(long)]
+        case: Option<PathBuf>,
+        /// Displacement of the central differences (m).
+        #[arg(long, default_value_t = 1e-5)]
+        delta: f64,
+        /// Number of modes to print.
+        #[arg(long, default_value_t = 6)]
+        modes: usize,
+        /// Also write K and the positions as `<out>/stiffness_k.npy` and
+        /// `<out>/stiffness_pos.npy`.
+        #[arg(long)]
+        npy: bool,
+        /// Case overrides.
+        #[arg(long = "set")]
+        set: Vec<String>,
     },
     /// Draw the plots from the CSV files in --out and print the figures.
     Report {
@@ -699,6 +724,16 @@ fn main() -> Result<()> {
             t1,
         } => compare_runs(&base, &runs, length, t_max, &front, t0, t1)?,
         Cmd::Report { reference } => report_all(&cli.out, &reference)?,
+        Cmd::Stiffness {
+            case,
+            delta,
+            modes,
+            npy,
+            set,
+        } => {
+            let case = case.unwrap_or_else(|| root.join("cases/hydrostatic_2d.toml"));
+            stiffness_report(&case, &set, delta, modes, npy, &cli.out)?
+        }
         Cmd::Plot {
             csv,
             columns,
@@ -1270,6 +1305,96 @@ fn report_spheric(out: &Path, reference: &Path) -> Result<bool> {
     Ok(true)
 }
 
+/// Build the solver of a 2D case with overrides.
+fn solver_2d(text: &str, set: &[String]) -> Result<isph_core::Solver<2>> {
+    let case = isph_case::load_str(text, set)?;
+    if case.dimension != 2 {
+        bail!(
+            "the stiffness analysis is for 2D cases; this one is {}D",
+            case.dimension
+        );
+    }
+    let setup = case.build::<2>()?;
+    Ok(isph_core::Solver::new(setup.params, setup.particles)?)
+}
+
+/// `isph-validate stiffness`: measure K, print and write the fastest-growing modes.
+fn stiffness_report(
+    case: &Path,
+    set: &[String],
+    delta: f64,
+    modes: usize,
+    npy: bool,
+    out: &Path,
+) -> Result<()> {
+    let text = std::fs::read_to_string(case)
+        .with_context(|| format!("cannot read the case {}", case.display()))?;
+    let mut solver = solver_2d(&text, set)?;
+    let n = solver.state().particles.n_fluid();
+    if 2 * n > 4000 {
+        bail!(
+            "{n} fluid particles: K would be {m} × {m}; use a coarser lattice \
+             (e.g. --set particles.d0=0.02)",
+            m = 2 * n
+        );
+    }
+    let t = std::time::Instant::now();
+    let st = stiffness::measure(&mut solver, delta)?;
+    let mut list = Vec::new();
+    println!(
+        "{}: {n} fluid particles, Δt = {} s, δ = {delta} m, ‖K − Kᵀ‖/‖K‖ = {:.3} ({:.1} s)",
+        case.display(),
+        st.dt,
+        st.asymmetry(),
+        t.elapsed().as_secs_f64()
+    );
+    let mut shown: Vec<nalgebra::Complex<f64>> = Vec::new();
+    for &l in &st.eigenvalues {
+        if shown.len() >= modes {
+            break;
+        }
+        // A complex pair is one mode.
+        if shown
+            .iter()
+            .any(|s| (*s - l.conj()).norm() <= 1e-9 * (1.0 + l.norm()))
+        {
+            continue;
+        }
+        shown.push(l);
+        let sigma = stiffness::growth_rate(l);
+        let extent = st.mode_extent(l);
+        match extent {
+            Some((b, c)) => println!(
+                "  σ = {sigma:.3} 1/s  λ = {:+.2} {:+.2}i 1/s²  ({c} particles ≥ 30 % of the peak, x {:.3}…{:.3} m, y {:.3}…{:.3} m)",
+                l.re, l.im, b[0], b[1], b[2], b[3]
+            ),
+            None => println!("  σ = {sigma:.3} 1/s  λ = {:+.2} {:+.2}i 1/s²", l.re, l.im),
+        }
+        list.push(serde_json::json!({
+            "growth_rate": sigma,
+            "lambda_re": l.re,
+            "lambda_im": l.im,
+            "extent_m": extent.map(|e| e.0.to_vec()),
+            "particles": extent.map(|e| e.1),
+        }));
+    }
+    let fig = serde_json::json!({
+        "case": case.display().to_string(),
+        "overrides": set,
+        "n_fluid": n,
+        "dt": st.dt,
+        "delta": delta,
+        "asymmetry": st.asymmetry(),
+        "modes": list,
+    });
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    write_figures(&out.join("stiffness.json"), &fig)?;
+    if npy {
+        st.write_npy(&out.join("stiffness"))?;
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1277,6 +1402,67 @@ mod tests {
     fn case() -> String {
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
         std::fs::read_to_string(root.join("cases/hydrostatic_2d.toml")).expect("case")
+    }
+
+    /// The measured stiffness is the linearisation of the solver step: for a random
+    /// displacement r of every fluid coordinate, one step's velocity change is K r.
+    /// Coarse still tank (d0 = 0.04 m, 200 fluid particles) with air ghosts and Neumann
+    /// wall rows, α = 0 (no kink in the α-term).
+    #[test]
+    fn stiffness_is_the_linear_one_step_response() {
+        let set: Vec<String> = [
+            "particles.d0=0.04",
+            "ppe.alpha=0",
+            "free_surface.air_ghosts=true",
+            "ppe.wall_rows=\"neumann\"",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        let mut solver = solver_2d(&case(), &set).unwrap();
+        let state0 = solver.state().clone();
+        let st = stiffness::measure(&mut solver, 1e-5).unwrap();
+        let n = st.pos.len();
+        assert_eq!(n, 200);
+        assert_eq!(st.eigenvalues.len(), 2 * n);
+        // The solver is left at its initial state.
+        assert_eq!(solver.state(), &state0);
+        let p = &state0.particles;
+        let mut ids: Vec<u32> = (0..p.len())
+            .filter(|&i| p.kind[i] == isph_core::Kind::Fluid)
+            .map(|i| p.id[i])
+            .collect();
+        ids.sort_unstable();
+        // A deterministic pseudo-random displacement of 1e-5 m per coordinate.
+        let mut seed = 12345u64;
+        let r: Vec<f64> = (0..2 * n)
+            .map(|_| {
+                seed = seed
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                1e-5 * (((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0)
+            })
+            .collect();
+        let zero = vec![0.0; 2 * n];
+        let u0 = stiffness::displaced_response(&mut solver, &state0, &ids, &zero).unwrap();
+        let u1 = stiffness::displaced_response(&mut solver, &state0, &ids, &r).unwrap();
+        let kr = &st.k * nalgebra::DVector::from_column_slice(&r);
+        let mut err = 0.0;
+        let mut nrm = 0.0;
+        for b in 0..n {
+            for e in 0..2 {
+                let a = (u1[b][e] - u0[b][e]) / st.dt;
+                err += (a - kr[2 * b + e]).powi(2);
+                nrm += kr[2 * b + e].powi(2);
+            }
+        }
+        let rel = (err / nrm).sqrt();
+        println!(
+            "‖Δu/Δt − K r‖/‖K r‖ = {rel:.2e}, ‖K r‖ = {:.3e} m/s², largest σ = {:.3} 1/s",
+            nrm.sqrt(),
+            stiffness::growth_rate(st.eigenvalues[0])
+        );
+        assert!(rel < 0.02, "the one-step response is not K r: {rel:.3e}");
     }
 
     /// `report` on a folder that does not exist names it.
