@@ -428,12 +428,22 @@ impl<const D: usize> Solver<D> {
                 }
             });
         }
+        // Stable counting sort by linear cell index; lost particles go to an extra
+        // bucket at the end and are cut off.
+        let nc = grid.n_cells();
+        sc.cell_id.resize(n, 0);
+        let mut live_fluid = 0usize;
+        for i in 0..n {
+            sc.cell_id[i] = if sc.cells[i][0] == OUT {
+                nc as u32
+            } else {
+                live_fluid += usize::from(p.kind[i] == Kind::Fluid);
+                grid.linear(&sc.cells[i]) as u32
+            };
+        }
         // With no fluid left in the domain there is nothing to step: an error, raised
-        // before anything is moved, so the state stays the last committed one.
-        let live_fluid = (0..n)
-            .into_par_iter()
-            .filter(|&i| p.kind[i] == Kind::Fluid && sc.cells[i][0] != OUT)
-            .count();
+        // before the grid or the particles are touched, so the state stays the last
+        // committed one.
         if live_fluid == 0 {
             return Err(SolverError::FluidLost {
                 step: st.step,
@@ -441,17 +451,6 @@ impl<const D: usize> Solver<D> {
                 remaining: p.kind.iter().filter(|k| **k == Kind::Fluid).count(),
                 lost: st.n_lost,
             });
-        }
-        // Stable counting sort by linear cell index; lost particles go to an extra
-        // bucket at the end and are cut off.
-        let nc = grid.n_cells();
-        sc.cell_id.resize(n, 0);
-        for i in 0..n {
-            sc.cell_id[i] = if sc.cells[i][0] == OUT {
-                nc as u32
-            } else {
-                grid.linear(&sc.cells[i]) as u32
-            };
         }
         sc.cursor.clear();
         sc.cursor.resize(nc + 2, 0);

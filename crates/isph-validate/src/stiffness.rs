@@ -70,8 +70,8 @@ pub fn displaced_response(
     dx: &[f64],
 ) -> Result<Vec<[f64; 2]>> {
     let mut st = state.clone();
-    let n_all = st.particles.len() + st.n_lost as usize;
-    let mut slot = vec![usize::MAX; n_all.max(1 + *ids.iter().max().unwrap_or(&0) as usize)];
+    let n_ids = 1 + st.particles.id.iter().copied().max().unwrap_or(0) as usize;
+    let mut slot = vec![usize::MAX; n_ids];
     for (i, &id) in st.particles.id.iter().enumerate() {
         slot[id as usize] = i;
     }
