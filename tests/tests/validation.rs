@@ -112,8 +112,9 @@ fn still_tank(overrides: &[&str]) -> (f64, f64, f64, u64) {
 /// The same still tank with air ghosts (`free_surface.air_ghosts = true`, the adjoint
 /// gradient; ARCHITECTURE.md, "Air ghosts"): p_bottom within 2 %, nobody leaves, and
 /// the kinetic energy over [1.5, 2] s stays at the noise level — below 0.02 J/m, where
-/// the paper's gradient forms reach 0.82 J/m and grow (measured 7.5e-4 J/m here,
-/// p_bottom −0.61 %; 2.3e-3 J/m and −0.42 % before the ghosts' Dirichlet correction).
+/// the paper's gradient forms reach 0.82 J/m and grow (measured 8.0e-4 J/m here,
+/// p_bottom −0.61 %; 7.5e-4 J/m before the contact-line normal fix, 2.3e-3 J/m and
+/// −0.42 % before the ghosts' Dirichlet correction).
 #[test]
 fn hydrostatic_tank_air_ghosts_coarse() {
     let (p, _, ke, lost) = still_tank(&["free_surface.air_ghosts=true"]);
@@ -131,9 +132,9 @@ fn hydrostatic_tank_air_ghosts_coarse() {
 /// The still tank with air ghosts and the Neumann wall rows (`ppe.wall_rows =
 /// "neumann"`; ARCHITECTURE.md, "Wall rows"): the hydrostatic pressure solves the PPE
 /// on the still lattice, so the start is quieter and p_bottom closer. Measured: mean
-/// E_k over [0.25, 0.5] s 7.5e-6 J/m (the paper's wall rows with the same ghosts
-/// 2.8e-5), p_bottom −0.11 % over [1.5, 2] s (−0.61 %); over [1.5, 2] s the two are
-/// alike (7.2e-4 against 7.5e-4 J/m).
+/// E_k over [0.25, 0.5] s 6.8e-6 J/m (the paper's wall rows with the same ghosts
+/// 2.8e-5), p_bottom −0.12 % over [1.5, 2] s (−0.61 %); over [1.5, 2] s 4.5e-4 against
+/// 8.0e-4 J/m (7.2e-4 before the contact-line normal fix, ARCHITECTURE.md).
 #[test]
 fn hydrostatic_tank_neumann_wall_rows_coarse() {
     let (p, ke_early, ke, lost) =

@@ -40,7 +40,8 @@ pub struct AirGhosts<const D: usize> {
     /// See `r_start`.
     pub r_pairs: Vec<(u32, f64)>,
     /// Outward unit normal n̂ = −Σ_j V_j ∇_iW_ij / |…| of each free-surface fluid
-    /// particle, zero for every other particle.
+    /// particle (the sum leaves out the dry dummies above the waterline), zero for
+    /// every other particle.
     pub normal: Vec<SVector<f64, D>>,
     c_start: Vec<usize>,
     keys: Vec<u64>,
@@ -145,6 +146,14 @@ impl<const D: usize> AirGhosts<D> {
             let mut gc = SVector::<f64, D>::zeros();
             for k in nl.start[i]..nl.start[i + 1] {
                 let j = nl.j[k] as usize;
+                // The dry wall above the waterline (dummies flagged as air) is not part
+                // of the water's surface: counted, it tilts the normal of the particles
+                // where the surface meets the wall away from it, and that tilt gave the
+                // surface rows next to the side walls a static instability
+                // (ARCHITECTURE.md, "Known problems": σ 2.97 → 2.13 1/s at d0 = 0.02).
+                if inp.kind[j] == Kind::Wall && inp.free_surface[j] {
+                    continue;
+                }
                 gc += (inp.volume * nl.grad[k]) * (pos[i] - pos[j]);
             }
             let len = gc.norm();

@@ -1607,6 +1607,31 @@ mod tests {
         }
     }
 
+    /// Where the still surface meets a wall that stands above it, the surface normal is
+    /// vertical: the dry dummies above the waterline do not tilt it.
+    #[test]
+    fn the_surface_normal_at_the_wall_is_vertical() {
+        let mut s = tank(0.0);
+        s.sort_and_search().unwrap();
+        s.densities_and_flags();
+        s.build_air_ghosts();
+        let p = &s.state.particles;
+        let air = &s.scratch.air;
+        let mut checked = 0;
+        for i in 0..p.len() {
+            let (x, y) = (p.pos[i][0], p.pos[i][1]);
+            if p.kind[i] == Kind::Fluid && (y - 0.19).abs() < 1e-9 && !(0.02..=0.38).contains(&x) {
+                let nh = air.normal[i];
+                assert!(
+                    nh[0].abs() < 1e-9 && nh[1] > 1.0 - 1e-12,
+                    "normal at x = {x}: {nh:?}"
+                );
+                checked += 1;
+            }
+        }
+        assert_eq!(checked, 2, "the two contact-line particles");
+    }
+
     /// The corrector's gradient is the exact adjoint of the PPE's divergence with the
     /// ghosts: Σ_i V u_i·(G p)_i = −Σ_k V p_k (D u)_k for any u and any p ≥ 0 (the
     /// gradient takes no tension).
