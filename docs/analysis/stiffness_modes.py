@@ -17,7 +17,17 @@ x'' = K x. This script prints
 
   python3 docs/analysis/stiffness_modes.py DIR [--width 0.8] [--depth 0.4]
 
-Needs numpy only; a 1600 x 1600 K (d0 = 0.02 tank) takes a few seconds.
+With `isph-validate stiffness --velocity --npy` the folder holds the whole one-step
+map J = d(x', u')/d(x, u) instead (DIR/stiffness_j.npy, 4N x 4N, positions then
+velocities). The script then prints the fastest modes of the generator (J - I)/dt,
+growth ln|1 + dt nu|/dt, and for each the row-by-row shape of its displacement: the
+rms horizontal and vertical part per lattice row and the sign pattern of the vertical
+part along the row (the odd-even "+-+-" of an hourglass mode shows there).
+
+  python3 docs/analysis/stiffness_modes.py DIR --dt 1e-4 [--d0 0.02]
+
+Needs numpy only; a 1600 x 1600 K (d0 = 0.02 tank) takes a few seconds, a 3200 x 3200
+J about a minute.
 """
 import argparse
 
@@ -31,7 +41,14 @@ def main():
     ap.add_argument("--depth", type=float, default=0.4, help="still-water depth H (m)")
     ap.add_argument("--gravity", type=float, default=9.81, help="g (m/s^2)")
     ap.add_argument("--modes", type=int, default=6, help="fastest modes to print")
+    ap.add_argument("--dt", type=float, default=1e-4, help="time step of the measured J (s)")
+    ap.add_argument("--d0", type=float, default=0.02, help="lattice spacing (m), for the rows")
     args = ap.parse_args()
+    import os
+
+    if os.path.exists(f"{args.dir}/stiffness_j.npy"):
+        map_modes(args)
+        return
     k_mat = np.load(f"{args.dir}/stiffness_k.npy")
     pos = np.load(f"{args.dir}/stiffness_pos.npy")
     n = pos.shape[0]
@@ -69,6 +86,42 @@ def main():
         q = xi @ kxi / (xi @ xi)
         res = np.linalg.norm(kxi - q * xi) / np.linalg.norm(kxi)
         print(f"  {m:3d}: {q:9.2f}  {-g * k * np.tanh(k * depth):9.2f}  {res:.2f}")
+
+
+def map_modes(args):
+    """Fastest modes of the one-step map J and their shape, row by row."""
+    j_mat = np.load(f"{args.dir}/stiffness_j.npy")
+    pos = np.load(f"{args.dir}/stiffness_pos.npy")
+    n = pos.shape[0]
+    if j_mat.shape != (4 * n, 4 * n):
+        raise SystemExit(f"J is {j_mat.shape}, expected {(4 * n, 4 * n)} for {n} particles")
+    dt, d0 = args.dt, args.d0
+    nu, vec = np.linalg.eig((j_mat - np.eye(4 * n)) / dt)
+    growth = np.log(np.abs(1 + dt * nu)) / dt
+    order = np.argsort(-growth)
+    y0, x0 = pos[:, 1].min(), pos[:, 0].min()
+    row = np.round((pos[:, 1] - y0) / d0).astype(int)
+    col = np.round((pos[:, 0] - x0) / d0).astype(int)
+    print(f"{n} fluid particles; fastest modes of (J - I)/dt: sigma (1/s), nu (1/s)")
+    shown = []
+    for m in order:
+        if len(shown) >= args.modes:
+            break
+        if any(abs(nu[m] - np.conj(s)) < 1e-9 * (1 + abs(s)) for s in shown):
+            continue
+        shown.append(nu[m])
+        print(f"  {growth[m]:7.3f}  {nu[m].real:+9.3f} {nu[m].imag:+9.3f}i")
+        x = vec[: 2 * n, m].reshape(n, 2)
+        # Rotate the complex eigenvector so that its largest component is real.
+        flat = x.ravel()
+        x = (x / flat[np.argmax(np.abs(flat))]).real
+        for r in sorted(set(row), reverse=True)[:6]:
+            sel = np.where(row == r)[0]
+            sel = sel[np.argsort(col[sel])]
+            dx = np.sqrt((x[sel, 0] ** 2).mean())
+            dy = np.sqrt((x[sel, 1] ** 2).mean())
+            signs = "".join("+" if v > 0.05 else "-" if v < -0.05 else "." for v in x[sel, 1])
+            print(f"    row y {y0 + r * d0:.3f}: rms dx {dx:.3f} dy {dy:.3f}  dy {signs}")
 
 
 if __name__ == "__main__":

@@ -158,9 +158,22 @@ enum Cmd {
         #[arg(long, default_value_t = 6)]
         modes: usize,
         /// Also write K and the positions as `<out>/stiffness_k.npy` and
-        /// `<out>/stiffness_pos.npy`.
+        /// `<out>/stiffness_pos.npy` (with --velocity, J as `<out>/stiffness_j.npy`).
         #[arg(long)]
         npy: bool,
+        /// Linearise about the state in this restart file (written by
+        /// `--checkpoint-interval` for the same case and overrides) instead of the
+        /// initial lattice.
+        #[arg(long)]
+        from: Option<PathBuf>,
+        /// Measure the whole one-step map J = ∂(x′, u′)/∂(x, u) (8N + 1 steps, a
+        /// 4N × 4N eigenvalue solve) instead of K: it adds the response to velocity
+        /// disturbances (the projection, viscosity).
+        #[arg(long)]
+        velocity: bool,
+        /// Velocity disturbance of the central differences with --velocity (m/s).
+        #[arg(long, default_value_t = 1e-5)]
+        delta_u: f64,
         /// Case overrides.
         #[arg(long = "set")]
         set: Vec<String>,
@@ -729,10 +742,20 @@ fn main() -> Result<()> {
             delta,
             modes,
             npy,
+            from,
+            velocity,
+            delta_u,
             set,
         } => {
             let case = case.unwrap_or_else(|| root.join("cases/hydrostatic_2d.toml"));
-            stiffness_report(&case, &set, delta, modes, npy, &cli.out)?
+            let opts = StiffnessOpts {
+                delta,
+                delta_u: velocity.then_some(delta_u),
+                modes,
+                npy,
+                from,
+            };
+            stiffness_report(&case, &set, &opts, &cli.out)?
         }
         Cmd::Plot {
             csv,
@@ -1318,39 +1341,120 @@ fn solver_2d(text: &str, set: &[String]) -> Result<isph_core::Solver<2>> {
     Ok(isph_core::Solver::new(setup.params, setup.particles)?)
 }
 
-/// `isph-validate stiffness`: measure K, print and write the fastest-growing modes.
-fn stiffness_report(
-    case: &Path,
-    set: &[String],
+/// Options of `isph-validate stiffness`.
+struct StiffnessOpts {
+    /// Position disturbance (m).
     delta: f64,
+    /// Velocity disturbance (m/s): `Some` measures the whole one-step map.
+    delta_u: Option<f64>,
+    /// Modes to print.
     modes: usize,
+    /// Write the matrix as .npy.
     npy: bool,
-    out: &Path,
-) -> Result<()> {
+    /// Restart file to linearise about.
+    from: Option<PathBuf>,
+}
+
+/// The solver of a 2D case at the state saved in an `isph-validate` restart file.
+fn solver_from_checkpoint(text: &str, set: &[String], ckpt: &Path) -> Result<isph_core::Solver<2>> {
+    let mut solver = solver_2d(text, set)?;
+    let mut c = Component::from_toml(text, set)?;
+    c.initialize()?;
+    let (state, _) = read_checkpoint(ckpt)?;
+    c.restore_state(&state).with_context(|| {
+        format!(
+            "cannot linearise about {}: it must come from the same case and overrides",
+            ckpt.display()
+        )
+    })?;
+    let ParticleView::D2(p) = c.particles() else {
+        bail!("{} holds a 3D state", ckpt.display());
+    };
+    let mut st = solver.state().clone();
+    st.particles = p.clone();
+    st.time = c.time();
+    solver.set_state(st)?;
+    Ok(solver)
+}
+
+/// `isph-validate stiffness`: measure K (or the one-step map J), print and write the
+/// fastest-growing modes.
+fn stiffness_report(case: &Path, set: &[String], o: &StiffnessOpts, out: &Path) -> Result<()> {
     let text = std::fs::read_to_string(case)
         .with_context(|| format!("cannot read the case {}", case.display()))?;
-    let mut solver = solver_2d(&text, set)?;
+    let mut solver = match &o.from {
+        Some(ck) => solver_from_checkpoint(&text, set, ck)?,
+        None => solver_2d(&text, set)?,
+    };
     let n = solver.state().particles.n_fluid();
-    if 2 * n > 4000 {
+    let per = if o.delta_u.is_some() { 4 } else { 2 };
+    if per * n > 4000 {
         bail!(
-            "{n} fluid particles: K would be {m} × {m}; use a coarser lattice \
+            "{n} fluid particles: the matrix would be {m} × {m}; use a coarser lattice \
              (e.g. --set particles.d0=0.02)",
-            m = 2 * n
+            m = per * n
         );
     }
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let t = std::time::Instant::now();
-    let st = stiffness::measure(&mut solver, delta)?;
-    let mut list = Vec::new();
+    let t_state = solver.state().time;
+    let speed = {
+        let p = &solver.state().particles;
+        (0..p.len())
+            .filter(|&i| p.kind[i] == isph_core::Kind::Fluid)
+            .map(|i| p.vel[i].norm())
+            .fold(0.0, f64::max)
+    };
+    // Eigenvalues, their growth rates, the mode extents, the measuring Δt, asymmetry.
+    type ModeFn<T> = Box<dyn Fn(nalgebra::Complex<f64>) -> T>;
+    type Extent = Option<([f64; 4], usize)>;
+    let (eig, rate, extent, dt, asym): (_, ModeFn<f64>, ModeFn<Extent>, f64, Option<f64>) =
+        match o.delta_u {
+            None => {
+                let st = stiffness::measure(&mut solver, o.delta)?;
+                if o.npy {
+                    st.write_npy(&out.join("stiffness"))?;
+                }
+                let (eig, dt, asym) = (st.eigenvalues.clone(), st.dt, st.asymmetry());
+                (
+                    eig,
+                    Box::new(stiffness::growth_rate),
+                    Box::new(move |l| st.mode_extent(l)),
+                    dt,
+                    Some(asym),
+                )
+            }
+            Some(du) => {
+                let map = stiffness::measure_map(&mut solver, o.delta, du)?;
+                if o.npy {
+                    map.write_npy(&out.join("stiffness"))?;
+                }
+                let (eig, dt) = (map.rates.clone(), map.dt);
+                (
+                    eig,
+                    Box::new(move |nu| stiffness::map_growth_rate(nu, dt)),
+                    Box::new(move |nu| map.mode_extent(nu)),
+                    dt,
+                    None,
+                )
+            }
+        };
+    let what = if o.delta_u.is_some() {
+        "one-step map J"
+    } else {
+        "stiffness K"
+    };
     println!(
-        "{}: {n} fluid particles, Δt = {} s, δ = {delta} m, ‖K − Kᵀ‖/‖K‖ = {:.3} ({:.1} s)",
+        "{}: {what} at t = {t_state} s (largest fluid speed {speed:.3e} m/s), {n} fluid particles, Δt = {dt} s, δ = {} m{} ({:.1} s)",
         case.display(),
-        st.dt,
-        st.asymmetry(),
+        o.delta,
+        asym.map_or(String::new(), |a| format!(", ‖K − Kᵀ‖/‖K‖ = {a:.3}")),
         t.elapsed().as_secs_f64()
     );
+    let mut list = Vec::new();
     let mut shown: Vec<nalgebra::Complex<f64>> = Vec::new();
-    for &l in &st.eigenvalues {
-        if shown.len() >= modes {
+    for &l in &eig {
+        if shown.len() >= o.modes {
             break;
         }
         // A complex pair is one mode.
@@ -1361,38 +1465,39 @@ fn stiffness_report(
             continue;
         }
         shown.push(l);
-        let sigma = stiffness::growth_rate(l);
-        let extent = st.mode_extent(l);
-        match extent {
+        let sigma = rate(l);
+        let ext = extent(l);
+        let sym = if o.delta_u.is_some() { "ν" } else { "λ" };
+        let unit = if o.delta_u.is_some() { "1/s" } else { "1/s²" };
+        match ext {
             Some((b, c)) => println!(
-                "  σ = {sigma:.3} 1/s  λ = {:+.2} {:+.2}i 1/s²  ({c} particles ≥ 30 % of the peak, x {:.3}…{:.3} m, y {:.3}…{:.3} m)",
+                "  σ = {sigma:.3} 1/s  {sym} = {:+.2} {:+.2}i {unit}  ({c} particles ≥ 30 % of the peak, x {:.3}…{:.3} m, y {:.3}…{:.3} m)",
                 l.re, l.im, b[0], b[1], b[2], b[3]
             ),
-            None => println!("  σ = {sigma:.3} 1/s  λ = {:+.2} {:+.2}i 1/s²", l.re, l.im),
+            None => println!("  σ = {sigma:.3} 1/s  {sym} = {:+.2} {:+.2}i {unit}", l.re, l.im),
         }
         list.push(serde_json::json!({
             "growth_rate": sigma,
-            "lambda_re": l.re,
-            "lambda_im": l.im,
-            "extent_m": extent.map(|e| e.0.to_vec()),
-            "particles": extent.map(|e| e.1),
+            "eigenvalue_re": l.re,
+            "eigenvalue_im": l.im,
+            "extent_m": ext.map(|e| e.0.to_vec()),
+            "particles": ext.map(|e| e.1),
         }));
     }
     let fig = serde_json::json!({
         "case": case.display().to_string(),
         "overrides": set,
+        "from": o.from.as_ref().map(|p| p.display().to_string()),
+        "time": t_state,
+        "matrix": if o.delta_u.is_some() { "J = d(x', u')/d(x, u), eigenvalues of (J - I)/dt in 1/s" } else { "K = d(du/dt)/dx, eigenvalues in 1/s^2" },
         "n_fluid": n,
-        "dt": st.dt,
-        "delta": delta,
-        "asymmetry": st.asymmetry(),
+        "dt": dt,
+        "delta": o.delta,
+        "delta_u": o.delta_u,
+        "asymmetry": asym,
         "modes": list,
     });
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    write_figures(&out.join("stiffness.json"), &fig)?;
-    if npy {
-        st.write_npy(&out.join("stiffness"))?;
-    }
-    Ok(())
+    write_figures(&out.join("stiffness.json"), &fig)
 }
 
 #[cfg(test)]
@@ -1463,6 +1568,100 @@ mod tests {
             stiffness::growth_rate(st.eigenvalues[0])
         );
         assert!(rel < 0.02, "the one-step response is not K r: {rel:.3e}");
+    }
+
+    /// The one-step map J = ∂(x′, u′)/∂(x, u) is the linearisation of the solver step
+    /// (a random disturbance of every fluid coordinate and velocity component moves the
+    /// next state by J r), and on the coarse still lattice (d0 = 0.04, air ghosts,
+    /// Neumann rows, α = 0) it has no growing mode: what K alone predicts (the bulk
+    /// flutter, σ = 1.95 1/s) is damped by the projection of the velocity. Measured
+    /// 2026-12-17: fastest σ = 0.008 1/s.
+    #[test]
+    fn the_still_lattice_one_step_map_is_stable() {
+        let set: Vec<String> = [
+            "particles.d0=0.04",
+            "ppe.alpha=0",
+            "free_surface.air_ghosts=true",
+            "ppe.wall_rows=\"neumann\"",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        let mut solver = solver_2d(&case(), &set).unwrap();
+        let state0 = solver.state().clone();
+        let map = stiffness::measure_map(&mut solver, 1e-5, 1e-5).unwrap();
+        let n = map.pos.len();
+        assert_eq!(n, 200);
+        assert_eq!(map.rates.len(), 4 * n);
+        assert_eq!(solver.state(), &state0);
+        let p = &state0.particles;
+        let mut fluid: Vec<(u32, usize)> = (0..p.len())
+            .filter(|&i| p.kind[i] == isph_core::Kind::Fluid)
+            .map(|i| (p.id[i], i))
+            .collect();
+        fluid.sort_unstable();
+        let mut seed = 777u64;
+        let mut rnd = |scale: f64| {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            scale * (((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0)
+        };
+        let r: Vec<f64> = (0..4 * n).map(|_| rnd(1e-5)).collect();
+        let mut disturbed = state0.clone();
+        for (a, &(_, i)) in fluid.iter().enumerate() {
+            for c in 0..2 {
+                disturbed.particles.pos[i][c] += r[2 * a + c];
+                disturbed.particles.vel[i][c] += r[2 * n + 2 * a + c];
+            }
+        }
+        let next = |solver: &mut isph_core::Solver<2>, st: &isph_core::State<2>| {
+            solver.set_state(st.clone()).unwrap();
+            solver.step(f64::INFINITY).unwrap();
+            let q = solver.particles();
+            let mut by_id: Vec<(u32, [f64; 4])> = (0..q.len())
+                .filter(|&i| q.kind[i] == isph_core::Kind::Fluid)
+                .map(|i| {
+                    (
+                        q.id[i],
+                        [q.pos[i][0], q.pos[i][1], q.vel[i][0], q.vel[i][1]],
+                    )
+                })
+                .collect();
+            by_id.sort_unstable_by_key(|e| e.0);
+            let mut v = vec![0.0; 4 * n];
+            for (a, (_, s)) in by_id.iter().enumerate() {
+                v[2 * a] = s[0];
+                v[2 * a + 1] = s[1];
+                v[2 * n + 2 * a] = s[2];
+                v[2 * n + 2 * a + 1] = s[3];
+            }
+            v
+        };
+        let s0 = next(&mut solver, &state0);
+        let s1 = next(&mut solver, &disturbed);
+        let jr = &map.j * nalgebra::DVector::from_column_slice(&r);
+        // Compare the parts of the response that J adds to the identity: the position
+        // change is dominated by r itself.
+        let (mut err, mut nrm) = (0.0, 0.0);
+        for k in 0..4 * n {
+            let (d, l) = if k < 2 * n {
+                (s1[k] - s0[k] - r[k], jr[k] - r[k])
+            } else {
+                (s1[k] - s0[k], jr[k])
+            };
+            err += (d - l).powi(2);
+            nrm += l.powi(2);
+        }
+        let rel = (err / nrm).sqrt();
+        let fastest = stiffness::map_growth_rate(map.rates[0], map.dt);
+        println!("‖Δs − J r‖/‖(J − I) r‖ = {rel:.2e}; fastest σ = {fastest:.4} 1/s");
+        assert!(rel < 0.02, "the one-step response is not J r: {rel:.3e}");
+        assert!(
+            fastest < 0.1,
+            "the still lattice has a growing mode: σ = {fastest:.3} 1/s, ν = {}",
+            map.rates[0]
+        );
     }
 
     /// `report` on a folder that does not exist names it.
