@@ -199,6 +199,72 @@ fn hydrostatic_tank_exact_projection_coarse() {
     assert!(ke < 2e-5, "kinetic energy {ke:.3e} J/m over [0.5, 1] s");
 }
 
+/// The still tank with the linear ghost pressure (`free_surface.ghost_pressure =
+/// "linear"`, with the exact projection, air ghosts and Neumann wall rows, α = 0;
+/// ARCHITECTURE.md, "Linear ghost pressure"): the still lattice is then the scheme's
+/// equilibrium, and the kinetic energy of the start decays. 3 s at d0 = 0.04 m. Measured
+/// 2026-12-17: mean E_k 2.92e-8 J/m over [1.25, 1.75] s and 2.59e-8 over [2.5, 3] s,
+/// p_bottom −0.16 % over [1.5, 2] s; with p = 0 at the ghosts (the default) the energy
+/// grows ×14 between the same windows (1.4e-7 → 1.9e-6 J/m).
+#[test]
+fn hydrostatic_tank_linear_ghost_pressure_decays_coarse() {
+    let (mut s, probes, mut v) = solver2(
+        "hydrostatic_2d.toml",
+        &[
+            "particles.d0=0.04",
+            "ppe.alpha=0",
+            "free_surface.air_ghosts=true",
+            "ppe.wall_rows=neumann",
+            "ppe.exact_projection=1e-2",
+            "free_surface.ghost_pressure=linear",
+        ],
+    );
+    let m = 1000.0 * 0.04 * 0.04;
+    let (mut mid, mut late, mut p_acc) = ((0.0, 0), (0.0, 0), (0.0, 0));
+    let mut k = 0u64;
+    while s.time() < 3.0 - 1e-9 {
+        s.step(3.0 - s.time()).unwrap();
+        k += 1;
+        if !k.is_multiple_of(50) {
+            continue;
+        }
+        let t = s.time();
+        let p = s.particles();
+        let ke = (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Fluid)
+            .map(|i| 0.5 * m * p.vel[i].norm_squared())
+            .sum::<f64>();
+        if (1.25..=1.75).contains(&t) {
+            mid = (mid.0 + ke, mid.1 + 1);
+        }
+        if t >= 2.5 {
+            late = (late.0 + ke, late.1 + 1);
+        }
+        if (1.5..=2.0).contains(&t) {
+            s.evaluate_probes(&probes, &mut v);
+            p_acc = (p_acc.0 + v[0], p_acc.1 + 1);
+        }
+    }
+    assert_eq!(s.state().n_lost, 0, "particles lost");
+    let (ke_mid, ke_late) = (mid.0 / mid.1 as f64, late.0 / late.1 as f64);
+    let p = p_acc.0 / p_acc.1 as f64;
+    let exact = 1000.0 * 9.81 * (0.4 - 0.005);
+    let err = (p - exact) / exact;
+    eprintln!(
+        "coarse still tank, linear ghost pressure: p_bottom {p:.1} Pa ({:+.2} %), E_k {ke_mid:.3e} J/m over [1.25, 1.75] s, {ke_late:.3e} over [2.5, 3] s",
+        100.0 * err
+    );
+    assert!(err.abs() < 0.02, "p_bottom {p:.1} vs {exact:.1}");
+    assert!(
+        ke_late < ke_mid,
+        "the kinetic energy grows: {ke_mid:.3e} J/m over [1.25, 1.75] s, {ke_late:.3e} over [2.5, 3] s"
+    );
+    assert!(
+        ke_late < 1e-6,
+        "kinetic energy {ke_late:.3e} J/m over [2.5, 3] s"
+    );
+}
+
 fn reference(name: &str, kind: &str, t: usize, z: usize) -> Vec<(f64, f64)> {
     let text = std::fs::read_to_string(repo().join("tests/reference").join(name)).unwrap();
     text.lines()

@@ -264,6 +264,14 @@ impl LoadedCase {
                 ));
             }
         }
+        if c.free_surface.ghost_pressure == Some(crate::schema::GhostPressureKind::Linear)
+            && c.free_surface.air_ghosts != Some(true)
+        {
+            return Err(self.invalid(
+                "free_surface.ghost_pressure",
+                "\"linear\" needs the air ghosts: set free_surface.air_ghosts = true",
+            ));
+        }
         if let Some(0) = c.free_surface.threshold {
             return Err(self.invalid("free_surface.threshold", "must be at least 1"));
         }

@@ -183,6 +183,23 @@ pub struct FreeSurface {
     /// false). Default false: the paper's gradient forms (Asai 2012, Eqs. (2.14)/(2.15)).
     #[serde(default)]
     pub air_ghosts: Option<bool>,
+    /// The pressure the air ghosts (and the dry dummies above the waterline) carry in
+    /// the gradient: `"zero"` (default) or `"linear"` (the linear continuation through
+    /// p = 0 at the surface, with its adjoint velocity in the divergence). Needs
+    /// `air_ghosts = true`.
+    #[serde(default)]
+    pub ghost_pressure: Option<GhostPressureKind>,
+}
+
+/// The air ghosts' pressure in the gradient, by name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GhostPressureKind {
+    /// p = 0 (Pa); the ghost carries its parent's velocity.
+    #[default]
+    Zero,
+    /// The linear continuation through p = 0 at the surface (Pa).
+    Linear,
 }
 
 /// Turbulence model by name.

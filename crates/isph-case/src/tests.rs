@@ -232,6 +232,38 @@ fn exact_projection_needs_the_air_ghosts_and_a_positive_weight() {
 }
 
 #[test]
+fn linear_ghost_pressure_needs_the_air_ghosts() {
+    let e = load_str(HYDRO, &["free_surface.ghost_pressure=linear".into()])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("free_surface.ghost_pressure") && e.contains("air_ghosts"),
+        "{e}"
+    );
+    let c = load_str(
+        HYDRO,
+        &[
+            "free_surface.air_ghosts=true".into(),
+            "free_surface.ghost_pressure=linear".into(),
+        ],
+    )
+    .unwrap();
+    assert_eq!(
+        c.build::<2>().unwrap().params.ghost_pressure,
+        isph_core::GhostPressure::Linear
+    );
+    assert_eq!(
+        load_str(HYDRO, &[])
+            .unwrap()
+            .build::<2>()
+            .unwrap()
+            .params
+            .ghost_pressure,
+        isph_core::GhostPressure::Zero
+    );
+}
+
+#[test]
 fn wall_rows_are_chosen_by_name() {
     let c = load_str(HYDRO, &[]).unwrap();
     assert_eq!(

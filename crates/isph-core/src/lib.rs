@@ -29,8 +29,8 @@ pub mod solver;
 pub use error::SolverError;
 pub use kernel::QuinticSpline;
 pub use params::{
-    Aabb, CgParams, Params, Preconditioner, Shifting, Smagorinsky, SurfaceCriterion, TimeStepping,
-    WallRows,
+    Aabb, CgParams, GhostPressure, Params, Preconditioner, Shifting, Smagorinsky, SurfaceCriterion,
+    TimeStepping, WallRows,
 };
 pub use particles::{Kind, Particles, NO_BODY};
 pub use probes::{Probe, ProbeKind};

@@ -118,6 +118,25 @@ pub enum WallRows {
     Neumann,
 }
 
+/// The pressure that the air ghosts and the dry dummies above the waterline carry in
+/// the corrector's gradient, and with it the velocity they carry in the PPE's
+/// divergence (its adjoint, so that G = −Dᵀ still holds; ARCHITECTURE.md, "Linear
+/// ghost pressure").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum GhostPressure {
+    /// p = 0; a ghost carries its parent's velocity (and its share of the gradient
+    /// goes to the parent).
+    #[default]
+    Zero,
+    /// The linear continuation through p = 0 at the surface, d0/2 outside the surface
+    /// particles, along the pair's line (the ghost-fluid extrapolation the Morris
+    /// Laplacian already uses): seen from particle i, p_g = −p_i (1 − θ)/θ, and in the
+    /// divergence u_g = u_i (1 − θ)/θ. Then the hydrostatic pressure balances gravity
+    /// in the surface rows too, and with the exact projection the still lattice is the
+    /// scheme's equilibrium.
+    Linear,
+}
+
 /// All parameters of a run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Params<const D: usize> {
@@ -151,6 +170,9 @@ pub struct Params<const D: usize> {
     pub exact_projection: Option<f64>,
     /// How the dummy wall particles' rows enter the Morris Laplacian of the PPE.
     pub wall_rows: WallRows,
+    /// The pressure of the air ghosts and the dry dummies in the gradient (with
+    /// `air_ghosts`).
+    pub ghost_pressure: GhostPressure,
     /// Time step selection.
     pub time_stepping: TimeStepping,
     /// Linear solver settings.

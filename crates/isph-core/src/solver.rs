@@ -3,7 +3,7 @@
 use crate::error::SolverError;
 use crate::kernel::QuinticSpline;
 use crate::neighbours::{par_rows_mut, Grid, NeighbourList};
-use crate::params::{Params, SurfaceCriterion, TimeStepping, WallRows};
+use crate::params::{GhostPressure, Params, SurfaceCriterion, TimeStepping, WallRows};
 use crate::particles::{Kind, Particles};
 use crate::pcg::{self, CsrMatrix, PcgScratch};
 use nalgebra::SVector;
@@ -139,6 +139,54 @@ struct Scratch<const D: usize> {
 /// (`Solver::assemble`): the Morris coefficient to an air neighbour is scaled by at
 /// most 1/θ = 10 (Gibou et al. 2002 clamp small θ in the same way).
 const THETA_MIN: f64 = 0.1;
+
+/// How the gradient and the divergence close over the free surface with the air
+/// ghosts (`GhostPressure`). With `linear`, a ghost g or a dry dummy j above the
+/// waterline, seen from particle i across the surface of its owner a (the ghost's
+/// parent, the dummy's `air_owner`), has the pressure −p_i c and the velocity u_i c,
+/// c = (1 − θ)/θ, θ the fraction of the pair's line inside the surface d0/2 outside a
+/// (the same θ as the Morris rows' ghost-fluid weight 1/θ); G and D stay adjoint.
+#[derive(Clone, Copy)]
+struct SurfaceClosure<'a, const D: usize> {
+    linear: bool,
+    half_d0: f64,
+    air: &'a crate::ghosts::AirGhosts<D>,
+    air_owner: &'a [u32],
+}
+
+impl<const D: usize> SurfaceClosure<'_, D> {
+    /// (1 − θ)/θ for the pair from particle i to the point y outside the surface of
+    /// owner a; 0 where the pair does not point out of it.
+    fn factor(&self, pos: &[SVector<f64, D>], i: usize, y: &SVector<f64, D>, a: usize) -> f64 {
+        let nh = self.air.normal[a];
+        let den = nh.dot(&(y - pos[i]));
+        if den <= 0.0 {
+            return 0.0;
+        }
+        let theta = (nh.dot(&pos[a]) + self.half_d0 - nh.dot(&pos[i])) / den;
+        1.0 / theta.clamp(THETA_MIN, 1.0) - 1.0
+    }
+
+    /// c for ghost g seen from particle i (0 without `linear`).
+    fn ghost(&self, pos: &[SVector<f64, D>], i: usize, g: usize) -> f64 {
+        match self.air.parent[g] {
+            _ if !self.linear => 0.0,
+            u32::MAX => 0.0,
+            a => self.factor(pos, i, &self.air.pos[g], a as usize),
+        }
+    }
+
+    /// Whether particle j is a dry dummy with an owner, whose pressure and velocity
+    /// the closure sets (only with `linear`).
+    fn is_dry(&self, j: usize) -> bool {
+        self.linear && self.air_owner.get(j).is_some_and(|&a| a != u32::MAX)
+    }
+
+    /// c for the dry dummy j seen from particle i (`is_dry(j)`).
+    fn dry(&self, pos: &[SVector<f64, D>], i: usize, j: usize) -> f64 {
+        self.factor(pos, i, &pos[j], self.air_owner[j] as usize)
+    }
+}
 
 /// A stabilized-ISPH solver in `D` dimensions: parameters, state and scratch kept apart.
 #[derive(Debug, Clone)]
@@ -737,6 +785,12 @@ impl<const D: usize> Solver<D> {
             });
         }
         let air_owner = &sc.air_owner;
+        let closure = SurfaceClosure {
+            linear: ghosts && self.params.ghost_pressure == GhostPressure::Linear,
+            half_d0,
+            air,
+            air_owner,
+        };
         // Dirichlet p = 0 at the free surface, not at the air point (Gibou et al. 2002,
         // the ghost-fluid method): with the surface half a spacing outside its owner
         // (a surface particle a, outward normal n̂), the pair from row i to the air point
@@ -787,7 +841,12 @@ impl<const D: usize> Solver<D> {
                     let r2 = x.norm_squared();
                     let g = nl.grad[k];
                     // Asai 2012, Eq. (2.18): ⟨∇·u⟩_i = Σ V_j (u_j − u_i)·∇_iW_ij.
-                    div += v * (u_star[j] - u_star[i]).dot(&x) * g;
+                    let uj = if closure.is_dry(j) {
+                        u_star[i] * closure.dry(&p.pos, i, j)
+                    } else {
+                        u_star[j]
+                    };
+                    div += v * (uj - u_star[i]).dot(&x) * g;
                     if !excluded[j] {
                         // Eq. (2.21): coefficient of (p_i − p_j) is 2 V_j (r·∇W)/(r²+η²).
                         diag -= pair_scale(i, j) * 2.0 * v * g * r2 / (r2 + eta2);
@@ -805,6 +864,7 @@ impl<const D: usize> Solver<D> {
                         let r2 = x.norm_squared();
                         let uj = match air.parent[g] {
                             u32::MAX => SVector::zeros(),
+                            _ if closure.linear => u_star[i] * closure.ghost(&p.pos, i, g),
                             par => u_star[par as usize],
                         };
                         div += v * (uj - u_star[i]).dot(&x) * f;
@@ -965,10 +1025,18 @@ impl<const D: usize> Solver<D> {
                     .zip(sc.x_alpha.par_iter())
                     .for_each(|(x, xa)| *x -= xa);
                 let v = self.params.volume();
-                let (nl, air, active) = (&sc.nl, &sc.air, &sc.active);
+                let (nl, active) = (&sc.nl, &sc.active);
+                let closure = SurfaceClosure {
+                    linear: self.params.ghost_pressure == GhostPressure::Linear,
+                    half_d0: 0.5 * self.params.d0,
+                    air: &sc.air,
+                    air_owner: &sc.air_owner,
+                };
                 let (op_grad, ghost_grad) = (&mut sc.op_grad, &mut sc.ghost_grad);
                 let mut op = |x: &[f64], q: &mut [f64]| {
-                    Self::exact_operator(v, eps, nl, p, air, active, &a, x, q, op_grad, ghost_grad)
+                    Self::exact_operator(
+                        v, eps, nl, p, &closure, active, &a, x, q, op_grad, ghost_grad,
+                    )
                 };
                 let mut rd = pcg::solve_operator(
                     &mut op,
@@ -1245,7 +1313,7 @@ impl<const D: usize> Solver<D> {
         dt_over_rho: f64,
         nl: &NeighbourList,
         p: &Particles<D>,
-        air: &crate::ghosts::AirGhosts<D>,
+        closure: &SurfaceClosure<'_, D>,
         pr: &[f64],
         u_star: &[SVector<f64, D>],
         ghost_grad: &mut Vec<SVector<f64, D>>,
@@ -1254,11 +1322,11 @@ impl<const D: usize> Solver<D> {
         // No tension: with p_i + p_j < 0 the symmetric form attracts the pair and the
         // surface particles clump (the tensile instability).
         let pk = |k: usize| pr[k].max(0.0);
-        Self::fill_ghost_grad(v, p, air, &pk, ghost_grad);
+        Self::fill_ghost_grad(v, p, closure, &pk, ghost_grad);
         let gg = &*ghost_grad;
         vel_new.par_iter_mut().enumerate().for_each(|(i, un)| {
             *un = if p.kind[i] == Kind::Fluid {
-                u_star[i] - dt_over_rho * Self::adjoint_gradient_at(i, v, nl, p, air, gg, &pk)
+                u_star[i] - dt_over_rho * Self::adjoint_gradient_at(i, v, nl, p, closure, gg, &pk)
             } else {
                 p.vel[i]
             };
@@ -1270,10 +1338,16 @@ impl<const D: usize> Solver<D> {
     fn fill_ghost_grad(
         v: f64,
         p: &Particles<D>,
-        air: &crate::ghosts::AirGhosts<D>,
+        closure: &SurfaceClosure<'_, D>,
         pk: &(impl Fn(usize) -> f64 + Sync),
         ghost_grad: &mut Vec<SVector<f64, D>>,
     ) {
+        let air = closure.air;
+        // With the linear closure a ghost carries no velocity of its own (it has no
+        // share to give).
+        if closure.linear {
+            return;
+        }
         crate::ghosts::resize_slack(ghost_grad, air.len(), SVector::zeros());
         ghost_grad.par_iter_mut().enumerate().for_each(|(g, gg)| {
             let mut s = SVector::<f64, D>::zeros();
@@ -1294,21 +1368,33 @@ impl<const D: usize> Solver<D> {
         v: f64,
         nl: &NeighbourList,
         p: &Particles<D>,
-        air: &crate::ghosts::AirGhosts<D>,
+        closure: &SurfaceClosure<'_, D>,
         gg: &[SVector<f64, D>],
         pk: &impl Fn(usize) -> f64,
     ) -> SVector<f64, D> {
+        let air = closure.air;
         let pi = pk(i);
         let mut grad = SVector::<f64, D>::zeros();
         for k in nl.start[i]..nl.start[i + 1] {
             let j = nl.j[k] as usize;
-            grad += (v * (pi + pk(j)) * nl.grad[k]) * (p.pos[i] - p.pos[j]);
+            // The linear closure: a dry dummy above the waterline carries the
+            // continuation of p_i through p = 0 at the surface.
+            let pj = if closure.is_dry(j) {
+                -pi * closure.dry(&p.pos, i, j)
+            } else {
+                pk(j)
+            };
+            grad += (v * (pi + pj) * nl.grad[k]) * (p.pos[i] - p.pos[j]);
         }
         for &(g, f) in &air.r_pairs[air.r_start[i]..air.r_start[i + 1]] {
-            grad += (v * pi * f) * (p.pos[i] - air.pos[g as usize]);
+            let g = g as usize;
+            let pg = -pi * closure.ghost(&p.pos, i, g);
+            grad += (v * (pi + pg) * f) * (p.pos[i] - air.pos[g]);
         }
-        for &g in &air.own[air.own_start[i]..air.own_start[i + 1]] {
-            grad += gg[g as usize];
+        if !closure.linear {
+            for &g in &air.own[air.own_start[i]..air.own_start[i + 1]] {
+                grad += gg[g as usize];
+            }
         }
         grad
     }
@@ -1327,7 +1413,7 @@ impl<const D: usize> Solver<D> {
         eps: f64,
         nl: &NeighbourList,
         p: &Particles<D>,
-        air: &crate::ghosts::AirGhosts<D>,
+        closure: &SurfaceClosure<'_, D>,
         active: &[bool],
         morris: &CsrMatrix<'_>,
         x: &[f64],
@@ -1336,13 +1422,14 @@ impl<const D: usize> Solver<D> {
         ghost_grad: &mut Vec<SVector<f64, D>>,
     ) {
         let n = p.len();
+        let air = closure.air;
         let xa = |k: usize| if active[k] { x[k] } else { 0.0 };
-        Self::fill_ghost_grad(v, p, air, &xa, ghost_grad);
+        Self::fill_ghost_grad(v, p, closure, &xa, ghost_grad);
         crate::ghosts::resize_slack(grad, n, SVector::zeros());
         let gg = &*ghost_grad;
         grad.par_iter_mut().enumerate().for_each(|(i, gi)| {
             *gi = if p.kind[i] == Kind::Fluid {
-                Self::adjoint_gradient_at(i, v, nl, p, air, gg, &xa)
+                Self::adjoint_gradient_at(i, v, nl, p, closure, gg, &xa)
             } else {
                 SVector::zeros()
             };
@@ -1361,12 +1448,18 @@ impl<const D: usize> Solver<D> {
             let mut div = 0.0;
             for k in nl.start[i]..nl.start[i + 1] {
                 let j = nl.j[k] as usize;
-                div += v * (gr[j] - vi).dot(&(p.pos[i] - p.pos[j])) * nl.grad[k];
+                let vj = if closure.is_dry(j) {
+                    vi * closure.dry(&p.pos, i, j)
+                } else {
+                    gr[j]
+                };
+                div += v * (vj - vi).dot(&(p.pos[i] - p.pos[j])) * nl.grad[k];
             }
             for &(g, f) in &air.r_pairs[air.r_start[i]..air.r_start[i + 1]] {
                 let g = g as usize;
                 let vg = match air.parent[g] {
                     u32::MAX => SVector::zeros(),
+                    _ if closure.linear => vi * closure.ghost(&p.pos, i, g),
                     par => gr[par as usize],
                 };
                 div += v * (vg - vi).dot(&(p.pos[i] - air.pos[g])) * f;
@@ -1395,12 +1488,18 @@ impl<const D: usize> Solver<D> {
         let u_star = &sc.u_star;
         sc.vel_new.resize(n, SVector::zeros());
         if self.params.air_ghosts {
+            let closure = SurfaceClosure {
+                linear: self.params.ghost_pressure == GhostPressure::Linear,
+                half_d0: 0.5 * self.params.d0,
+                air: &sc.air,
+                air_owner: &sc.air_owner,
+            };
             Self::adjoint_gradient_correct(
                 v,
                 dt / rho0,
                 nl,
                 p,
-                &sc.air,
+                &closure,
                 pr,
                 u_star,
                 &mut sc.ghost_grad,
@@ -1513,6 +1612,7 @@ mod tests {
             air_ghosts: true,
             exact_projection: None,
             wall_rows: WallRows::Morris,
+            ghost_pressure: crate::params::GhostPressure::Zero,
             time_stepping: TimeStepping::Fixed { dt: 1e-4 },
             cg: CgParams {
                 tolerance: 1e-9,
@@ -1634,73 +1734,100 @@ mod tests {
 
     /// The corrector's gradient is the exact adjoint of the PPE's divergence with the
     /// ghosts: Σ_i V u_i·(G p)_i = −Σ_k V p_k (D u)_k for any u and any p ≥ 0 (the
-    /// gradient takes no tension).
+    /// gradient takes no tension), with either ghost pressure (`GhostPressure`); the
+    /// linear closure changes the gradient.
     #[test]
     fn ghost_gradient_is_the_adjoint_of_the_divergence() {
-        let mut s = tank(0.3);
-        s.sort_and_search().unwrap();
-        s.densities_and_flags();
-        s.build_air_ghosts();
-        assert!(!s.scratch.air.is_empty());
-        let n = s.state.particles.len();
-        let (dt, rho0, v) = (1e-4, 1000.0, s.params.volume());
-        let noise = |i: usize, a: u64| {
-            let x = (i as u64 + 1)
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(a);
-            ((x >> 33) % 10_000) as f64 / 10_000.0 - 0.5
-        };
-        let kind = s.state.particles.kind.clone();
-        s.scratch.u_star = (0..n)
-            .map(|i| match kind[i] {
-                Kind::Fluid => SVector::<f64, 2>::new(noise(i, 1), noise(i, 2)),
-                Kind::Wall => SVector::zeros(),
-            })
-            .collect();
-        s.scratch.nu_t = vec![0.0; n];
-        s.assemble(dt, 0.0);
-        let sc = &mut s.scratch;
-        sc.x = (0..n)
-            .map(|i| {
-                if sc.active[i] {
-                    1000.0 * (noise(i, 3) + 0.5)
-                } else {
-                    0.0
+        let mut previous: Option<Vec<SVector<f64, 2>>> = None;
+        for gp in [GhostPressure::Zero, GhostPressure::Linear] {
+            let mut s = tank(0.3);
+            s.params.ghost_pressure = gp;
+            s.sort_and_search().unwrap();
+            s.densities_and_flags();
+            s.build_air_ghosts();
+            assert!(!s.scratch.air.is_empty());
+            let n = s.state.particles.len();
+            let (dt, rho0, v) = (1e-4, 1000.0, s.params.volume());
+            let noise = |i: usize, a: u64| {
+                let x = (i as u64 + 1)
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(a);
+                ((x >> 33) % 10_000) as f64 / 10_000.0 - 0.5
+            };
+            let kind = s.state.particles.kind.clone();
+            s.scratch.u_star = (0..n)
+                .map(|i| match kind[i] {
+                    Kind::Fluid => SVector::<f64, 2>::new(noise(i, 1), noise(i, 2)),
+                    Kind::Wall => SVector::zeros(),
+                })
+                .collect();
+            s.scratch.nu_t = vec![0.0; n];
+            s.assemble(dt, 0.0);
+            let sc = &mut s.scratch;
+            sc.x = (0..n)
+                .map(|i| {
+                    if sc.active[i] {
+                        1000.0 * (noise(i, 3) + 0.5)
+                    } else {
+                        0.0
+                    }
+                })
+                .collect();
+            let zeros = vec![SVector::<f64, 2>::zeros(); n];
+            let mut vel_new = vec![SVector::<f64, 2>::zeros(); n];
+            let mut gg = Vec::new();
+            let p = &s.state.particles;
+            let closure = SurfaceClosure {
+                linear: gp == GhostPressure::Linear,
+                half_d0: 0.5 * s.params.d0,
+                air: &sc.air,
+                air_owner: &sc.air_owner,
+            };
+            if closure.linear {
+                let dry = (0..n).filter(|&j| closure.is_dry(j)).count();
+                assert!(
+                    dry > 0,
+                    "no dry dummy with an owner: the test would not test it"
+                );
+            }
+            Solver::<2>::adjoint_gradient_correct(
+                v,
+                dt / rho0,
+                &sc.nl,
+                p,
+                &closure,
+                &sc.x,
+                &zeros,
+                &mut gg,
+                &mut vel_new,
+            );
+            // vel_new = −(Δt/ρ0) G p; rhs = −(ρ0/Δt) D u*.
+            let (mut ug, mut pd, mut scale) = (0.0, 0.0, 0.0);
+            for i in 0..n {
+                if p.kind[i] == Kind::Fluid {
+                    let gp = -(rho0 / dt) * vel_new[i];
+                    ug += v * sc.u_star[i].dot(&gp);
+                    scale += v * sc.u_star[i].norm() * gp.norm();
                 }
-            })
-            .collect();
-        let zeros = vec![SVector::<f64, 2>::zeros(); n];
-        let mut vel_new = vec![SVector::<f64, 2>::zeros(); n];
-        let mut gg = Vec::new();
-        let p = &s.state.particles;
-        Solver::<2>::adjoint_gradient_correct(
-            v,
-            dt / rho0,
-            &sc.nl,
-            p,
-            &sc.air,
-            &sc.x,
-            &zeros,
-            &mut gg,
-            &mut vel_new,
-        );
-        // vel_new = −(Δt/ρ0) G p; rhs = −(ρ0/Δt) D u*.
-        let (mut ug, mut pd, mut scale) = (0.0, 0.0, 0.0);
-        for i in 0..n {
-            if p.kind[i] == Kind::Fluid {
-                let gp = -(rho0 / dt) * vel_new[i];
-                ug += v * sc.u_star[i].dot(&gp);
-                scale += v * sc.u_star[i].norm() * gp.norm();
+                if sc.active[i] {
+                    pd += v * sc.x[i] * (-(dt / rho0) * sc.rhs[i]);
+                }
             }
-            if sc.active[i] {
-                pd += v * sc.x[i] * (-(dt / rho0) * sc.rhs[i]);
+            assert!(
+                (ug + pd).abs() < 1e-12 * scale,
+                "{gp:?}: <u, Gp> = {ug:e}, -<p, Du> = {:e}",
+                -pd
+            );
+            if let Some(prev) = &previous {
+                let diff = prev
+                    .iter()
+                    .zip(&vel_new)
+                    .map(|(a, b)| (a - b).norm())
+                    .fold(0.0, f64::max);
+                assert!(diff > 0.0, "the linear closure left the gradient as it was");
             }
+            previous = Some(vel_new);
         }
-        assert!(
-            (ug + pd).abs() < 1e-12 * scale,
-            "<u, Gp> = {ug:e}, -<p, Du> = {:e}",
-            -pd
-        );
     }
 
     /// A lone drop (no particle and no ghost within 3h) is air with the air ghosts:
