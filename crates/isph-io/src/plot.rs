@@ -64,6 +64,20 @@ pub fn init_font() -> Result<()> {
     Ok(())
 }
 
+/// Whether axis values of magnitude up to `mag` need scientific tick labels.
+fn needs_scientific(mag: f64) -> bool {
+    mag > 0.0 && !(1e-2..1e6).contains(&mag)
+}
+
+/// A tick label for `v` on an axis whose values reach magnitude `mag`.
+fn tick_label(v: f64, mag: f64) -> String {
+    if needs_scientific(mag) {
+        format!("{v:.2e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 /// Plot series into a PNG with axis labels and a legend.
 pub fn plot(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[Series]) -> Result<()> {
     let all = series.iter().flat_map(|s| s.points.iter());
@@ -88,12 +102,18 @@ pub fn plot(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[Seri
         .x_label_area_size(44)
         .y_label_area_size(70)
         .build_cartesian_2d(x0..x1, (y0 - dy)..(y1 + dy))?;
-    chart
-        .configure_mesh()
-        .x_desc(xlabel)
+    let mag = y0.abs().max(y1.abs());
+    let tick = |v: &f64| tick_label(*v, mag);
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(xlabel)
         .y_desc(ylabel)
-        .label_style(("sans-serif", 15))
-        .draw()?;
+        .label_style(("sans-serif", 15));
+    // Very small or very large values (an energy of 1e-8 J/m) get scientific labels:
+    // the default labels would all read "0.0".
+    if needs_scientific(mag) {
+        mesh.y_label_formatter(&tick);
+    }
+    mesh.draw()?;
     for s in series {
         let c = s.color;
         if s.markers {
@@ -119,4 +139,23 @@ pub fn plot(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[Seri
     root.present()
         .map_err(|e| anyhow(format!("cannot write {}: {e}", path.display())))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An axis of 1e-8 J/m energies gets distinct scientific labels; ordinary ranges
+    /// keep the default form.
+    #[test]
+    fn small_values_get_scientific_tick_labels() {
+        let mag = 1.75e-8;
+        assert!(needs_scientific(mag));
+        assert_eq!(tick_label(1.6e-8, mag), "1.60e-8");
+        assert_ne!(tick_label(1.6e-8, mag), tick_label(1.7e-8, mag));
+        assert!(!needs_scientific(3875.0));
+        assert!(!needs_scientific(0.0));
+        assert_eq!(tick_label(0.25, 0.5), "0.25");
+        assert!(needs_scientific(2.0e6));
+    }
 }
