@@ -63,8 +63,19 @@ fn response(
     Ok((pick(&p.pos), pick(&p.vel), rep.dt))
 }
 
-/// The fluid particles of `state`: (id, index) sorted by id.
-fn fluid_of(state: &State<2>) -> Result<Vec<(u32, usize)>> {
+/// The fluid particles of `state`, sorted by id, as the matrices order them.
+struct FluidTable {
+    /// (id, index into the particle arrays).
+    fluid: Vec<(u32, usize)>,
+    /// Their ids.
+    ids: Vec<u32>,
+    /// Their positions (m).
+    pos: Vec<[f64; 2]>,
+    /// Scratch: particle index by id, filled by `response`.
+    slot: Vec<usize>,
+}
+
+fn fluid_of(state: &State<2>) -> Result<FluidTable> {
     let p0 = &state.particles;
     let mut fluid: Vec<(u32, usize)> = (0..p0.len())
         .filter(|&i| p0.kind[i] == Kind::Fluid)
@@ -74,7 +85,18 @@ fn fluid_of(state: &State<2>) -> Result<Vec<(u32, usize)>> {
     if fluid.is_empty() {
         bail!("the case has no fluid particles");
     }
-    Ok(fluid)
+    let ids = fluid.iter().map(|f| f.0).collect();
+    let pos = fluid
+        .iter()
+        .map(|&(_, i)| [p0.pos[i][0], p0.pos[i][1]])
+        .collect();
+    let n_ids = 1 + p0.id.iter().copied().max().unwrap_or(0) as usize;
+    Ok(FluidTable {
+        fluid,
+        ids,
+        pos,
+        slot: vec![usize::MAX; n_ids],
+    })
 }
 
 #[cfg(test)]
@@ -107,16 +129,13 @@ pub fn measure(solver: &mut Solver<2>, delta: f64) -> Result<Stiffness> {
         bail!("--delta must be a positive length in metres, got {delta}");
     }
     let state0 = solver.state().clone();
-    let p0 = &state0.particles;
-    let fluid = fluid_of(&state0)?;
-    let ids: Vec<u32> = fluid.iter().map(|f| f.0).collect();
+    let FluidTable {
+        fluid,
+        ids,
+        pos,
+        mut slot,
+    } = fluid_of(&state0)?;
     let n = ids.len();
-    let pos: Vec<[f64; 2]> = fluid
-        .iter()
-        .map(|&(_, i)| [p0.pos[i][0], p0.pos[i][1]])
-        .collect();
-    let n_ids = 1 + p0.id.iter().copied().max().unwrap_or(0) as usize;
-    let mut slot = vec![usize::MAX; n_ids];
     let mut k = DMatrix::<f64>::zeros(2 * n, 2 * n);
     let mut dt = 0.0;
     for (a, &(_, i)) in fluid.iter().enumerate() {
@@ -185,16 +204,13 @@ pub fn measure_map(solver: &mut Solver<2>, delta_x: f64, delta_u: f64) -> Result
         }
     }
     let state0 = solver.state().clone();
-    let fluid = fluid_of(&state0)?;
-    let ids: Vec<u32> = fluid.iter().map(|f| f.0).collect();
+    let FluidTable {
+        fluid,
+        ids,
+        pos,
+        mut slot,
+    } = fluid_of(&state0)?;
     let n = ids.len();
-    let p0 = &state0.particles;
-    let pos: Vec<[f64; 2]> = fluid
-        .iter()
-        .map(|&(_, i)| [p0.pos[i][0], p0.pos[i][1]])
-        .collect();
-    let n_ids = 1 + p0.id.iter().copied().max().unwrap_or(0) as usize;
-    let mut slot = vec![usize::MAX; n_ids];
     let mut j = DMatrix::<f64>::zeros(4 * n, 4 * n);
     let mut dt = f64::NAN;
     for (a, &(_, i)) in fluid.iter().enumerate() {
