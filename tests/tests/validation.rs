@@ -265,6 +265,39 @@ fn hydrostatic_tank_linear_ghost_pressure_decays_coarse() {
     );
 }
 
+/// The still tank with the incremental pressure correction (`ppe.incremental = true`,
+/// with air ghosts and Neumann wall rows, the case's α = 0.15; ARCHITECTURE.md,
+/// "Incremental pressure correction"), 2 s at d0 = 0.02 m: the pressure whose
+/// corrector gradient balances gravity is then the scheme's fixed point, whatever the
+/// Morris Laplacian's error on it, and the kinetic energy of the start decays. Measured
+/// 2026-12-17: mean E_k 1.63e-8 J/m over [0.25, 0.5] s and 1.45e-9 over [1.5, 2] s,
+/// p_bottom −0.24 %; without the increment (`hydrostatic_tank_neumann_wall_rows_coarse`)
+/// 7.5e-6 and 4.5e-4 J/m, growing.
+#[test]
+fn hydrostatic_tank_incremental_correction_decays_coarse() {
+    let (p, ke_early, ke, lost) = still_tank(&[
+        "free_surface.air_ghosts=true",
+        "ppe.wall_rows=neumann",
+        "ppe.incremental=true",
+    ]);
+    assert_eq!(lost, 0, "particles lost");
+    let exact = 1000.0 * 9.81 * (0.4 - 0.005);
+    let err = (p - exact) / exact;
+    eprintln!(
+        "coarse still tank, incremental correction: p_bottom {p:.1} Pa ({:+.2} %), E_k {ke_early:.3e} J/m over [0.25, 0.5] s, {ke:.3e} over [1.5, 2] s",
+        100.0 * err
+    );
+    assert!(err.abs() < 0.01, "p_bottom {p:.1} vs {exact:.1}");
+    assert!(
+        ke < 0.3 * ke_early,
+        "the kinetic energy does not decay: {ke_early:.3e} J/m over [0.25, 0.5] s, {ke:.3e} over [1.5, 2] s"
+    );
+    assert!(
+        ke_early < 1e-6,
+        "kinetic energy {ke_early:.3e} J/m over [0.25, 0.5] s"
+    );
+}
+
 fn reference(name: &str, kind: &str, t: usize, z: usize) -> Vec<(f64, f64)> {
     let text = std::fs::read_to_string(repo().join("tests/reference").join(name)).unwrap();
     text.lines()
@@ -351,6 +384,27 @@ fn dam_break_front_neumann_wall_rows_coarse() {
     ]);
     eprintln!(
         "coarse dam break, Neumann wall rows: max |ΔZ| = {worst:.3} for T ≤ 2.5, {lost} lost"
+    );
+    assert_eq!(lost, 0, "particles lost");
+    assert!(worst < 0.18, "max |ΔZ| = {worst:.3}");
+    assert!(front.windows(2).all(|w| w[1].1 >= w[0].1 - 0.02));
+}
+
+/// The dam break with the incremental pressure correction (air ghosts, Neumann wall
+/// rows, α = 0.15, the α part as a displacement; ARCHITECTURE.md, "Incremental
+/// pressure correction"): no particle lost, and the front as close to the experiments
+/// as without the increment (measured max |ΔZ| 0.146 for T ≤ 2.5: 0.146 against
+/// Martin & Moyce, 0.084 against Koshizuka & Oka; without it 0.139).
+#[test]
+fn dam_break_front_incremental_correction_coarse() {
+    let (worst, front, lost) = dam_break_front(&[
+        "particles.d0=0.02",
+        "free_surface.air_ghosts=true",
+        "ppe.wall_rows=neumann",
+        "ppe.incremental=true",
+    ]);
+    eprintln!(
+        "coarse dam break, incremental correction: max |ΔZ| = {worst:.3} for T ≤ 2.5, {lost} lost"
     );
     assert_eq!(lost, 0, "particles lost");
     assert!(worst < 0.18, "max |ΔZ| = {worst:.3}");

@@ -264,6 +264,20 @@ impl LoadedCase {
                 ));
             }
         }
+        if c.ppe.incremental {
+            if c.free_surface.air_ghosts != Some(true) {
+                return Err(self.invalid(
+                    "ppe.incremental",
+                    "needs the air ghosts: set free_surface.air_ghosts = true",
+                ));
+            }
+            if c.ppe.exact_projection.is_some() {
+                return Err(self.invalid(
+                    "ppe.incremental",
+                    "cannot be combined with ppe.exact_projection",
+                ));
+            }
+        }
         if c.free_surface.ghost_pressure == Some(crate::schema::GhostPressureKind::Linear)
             && c.free_surface.air_ghosts != Some(true)
         {

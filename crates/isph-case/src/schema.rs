@@ -112,6 +112,13 @@ pub struct Ppe {
     /// Absent: the Morris Laplacian (the paper's).
     #[serde(default)]
     pub exact_projection: Option<f64>,
+    /// The incremental pressure correction (an extension; Goda 1979, van Kan 1986):
+    /// the predictor carries the last step's pressure gradient and the PPE solves for
+    /// the pressure's increment, so that a pressure balancing gravity exactly is the
+    /// scheme's fixed point. Needs `free_surface.air_ghosts = true`; not with
+    /// `exact_projection`. Default `false` (the paper's projection).
+    #[serde(default)]
+    pub incremental: bool,
     /// How the dummy wall particles' rows enter the Morris Laplacian: `"morris"` (the
     /// paper's, default: coupled to every neighbour) or `"neumann"` (an extension:
     /// coupled to fluid only, fluid–dummy weights halved, so that the wall rows are a
@@ -150,6 +157,7 @@ impl Default for Ppe {
             max_iterations: default_max_iter(),
             preconditioner: PreconditionerKind::Jacobi,
             exact_projection: None,
+            incremental: false,
             wall_rows: WallRowsKind::Morris,
         }
     }

@@ -232,6 +232,36 @@ fn exact_projection_needs_the_air_ghosts_and_a_positive_weight() {
 }
 
 #[test]
+fn incremental_correction_needs_the_air_ghosts_and_no_exact_projection() {
+    let e = load_str(HYDRO, &["ppe.incremental=true".into()])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("ppe.incremental") && e.contains("air_ghosts"),
+        "{e}"
+    );
+    let ghosts = "free_surface.air_ghosts=true".to_string();
+    let inc = "ppe.incremental=true".to_string();
+    let e = load_str(
+        HYDRO,
+        &[
+            ghosts.clone(),
+            inc.clone(),
+            "ppe.exact_projection=1e-2".into(),
+        ],
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("ppe.incremental") && e.contains("exact_projection"),
+        "{e}"
+    );
+    let c = load_str(HYDRO, &[ghosts, inc]).unwrap();
+    assert!(c.ppe.incremental);
+    assert!(!load_str(HYDRO, &[]).unwrap().ppe.incremental);
+}
+
+#[test]
 fn linear_ghost_pressure_needs_the_air_ghosts() {
     let e = load_str(HYDRO, &["free_surface.ghost_pressure=linear".into()])
         .unwrap_err()

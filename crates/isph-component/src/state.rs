@@ -1,8 +1,8 @@
 //! The saved-state buffer: little-endian, versioned, tied to its case, checksummed.
 //!
-//! Layout (format 1): magic `ISPHSTAT`, u32 format, u64 case fingerprint, u32 dimension,
+//! Layout (format 2; format 1 had no p_α): magic `ISPHSTAT`, u32 format, u64 case fingerprint, u32 dimension,
 //! u64 particle count, u64 body count, f64 time, u64 solver steps, u64 coupling steps,
-//! f64 ν_T max, u64 lost particles, then per particle: position, velocity (D f64 each), ρ, p, ρ_ref (f64),
+//! f64 ν_T max, u64 lost particles, then per particle: position, velocity (D f64 each), ρ, p, p_α, ρ_ref (f64),
 //! kind (u8), body (u16), id (u32), free-surface flag (u8); per body: load (6 f64) and
 //! motion (13 f64); last a u64 FNV-1a checksum of everything before it.
 
@@ -13,7 +13,7 @@ use nalgebra::SVector;
 
 const MAGIC: &[u8; 8] = b"ISPHSTAT";
 /// Format version of the buffer; bumped whenever the layout or meaning changes.
-pub(crate) const FORMAT: u32 = 1;
+pub(crate) const FORMAT: u32 = 2;
 
 fn fnv1a(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
@@ -99,7 +99,7 @@ pub(crate) fn encode<const D: usize>(
     fp: u64,
 ) -> Vec<u8> {
     let p = &st.particles;
-    let mut w = W(Vec::with_capacity(64 + p.len() * (2 * D * 8 + 32)));
+    let mut w = W(Vec::with_capacity(64 + p.len() * (2 * D * 8 + 40)));
     w.0.extend_from_slice(MAGIC);
     w.u32(FORMAT);
     w.u64(fp);
@@ -116,6 +116,7 @@ pub(crate) fn encode<const D: usize>(
         p.vel[i].iter().for_each(|v| w.f64(*v));
         w.f64(p.rho[i]);
         w.f64(p.p[i]);
+        w.f64(p.p_alpha[i]);
         w.f64(p.rho_ref[i]);
         w.u8(p.kind[i] as u8);
         w.u16(p.body[i]);
@@ -197,6 +198,7 @@ pub(crate) fn decode<const D: usize>(
         p.vel.push(u);
         p.rho.push(r.f64()?);
         p.p.push(r.f64()?);
+        p.p_alpha.push(r.f64()?);
         p.rho_ref.push(r.f64()?);
         p.kind.push(match r.u8()? {
             0 => Kind::Fluid,

@@ -164,6 +164,25 @@ fn dam(extra: &[&str]) -> Component {
 
 #[test]
 fn restored_run_continues_bit_identically() {
+    restored_run_continues(&[]);
+}
+
+/// The incremental correction carries its pressure memory and α part in the state.
+#[test]
+fn restored_incremental_run_continues_bit_identically() {
+    restored_run_continues(&[
+        "free_surface.air_ghosts=true",
+        "ppe.wall_rows=neumann",
+        "ppe.incremental=true",
+    ]);
+}
+
+fn restored_run_continues(extra: &[&str]) {
+    let dam = |more: &[&str]| {
+        let mut all = extra.to_vec();
+        all.extend_from_slice(more);
+        dam(&all)
+    };
     let mut a = dam(&[]);
     for _ in 0..3 {
         a.do_step(a.time(), 0.002).unwrap();

@@ -168,6 +168,13 @@ pub struct Params<const D: usize> {
     /// dummy pressures that G does not see (ARCHITECTURE.md, "Exact projection").
     /// `None` is the Morris Laplacian (the paper's).
     pub exact_projection: Option<f64>,
+    /// The incremental pressure correction (Goda 1979; van Kan 1986; needs
+    /// `air_ghosts`, not with `exact_projection`): the predictor's velocity carries the
+    /// last step's pressure gradient and the PPE solves for the pressure increment, so
+    /// the scheme's fixed point is a pressure whose corrector gradient balances the
+    /// forces exactly (ARCHITECTURE.md, "Incremental pressure correction"). `false` is
+    /// the paper's pressure (non-incremental) projection.
+    pub incremental: bool,
     /// How the dummy wall particles' rows enter the Morris Laplacian of the PPE.
     pub wall_rows: WallRows,
     /// The pressure of the air ghosts and the dry dummies in the gradient (with
@@ -244,6 +251,20 @@ impl<const D: usize> Params<D> {
             if !self.air_ghosts {
                 return Err(
                     "the exact projection needs the air ghosts (free_surface.air_ghosts = true)"
+                        .into(),
+                );
+            }
+        }
+        if self.incremental {
+            if !self.air_ghosts {
+                return Err(
+                    "the incremental pressure correction needs the air ghosts (free_surface.air_ghosts = true)"
+                        .into(),
+                );
+            }
+            if self.exact_projection.is_some() {
+                return Err(
+                    "the incremental pressure correction and the exact projection exclude each other"
                         .into(),
                 );
             }

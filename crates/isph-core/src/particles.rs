@@ -29,6 +29,10 @@ pub struct Particles<const D: usize> {
     pub rho: Vec<f64>,
     /// Pressure (Pa), from the last PPE solve.
     pub p: Vec<f64>,
+    /// The α-term's part of `p` (Pa): with the incremental pressure correction the
+    /// density-invariance pressure of the last solve, which is not carried into the
+    /// next step's increment; zero otherwise.
+    pub p_alpha: Vec<f64>,
     /// Fluid or wall.
     pub kind: Vec<Kind>,
     /// Index of the solid body a wall particle belongs to; [`NO_BODY`] for fluid.
@@ -57,6 +61,7 @@ impl<const D: usize> Particles<D> {
         self.vel.truncate(n);
         self.rho.truncate(n);
         self.p.truncate(n);
+        self.p_alpha.truncate(n);
         self.kind.truncate(n);
         self.body.truncate(n);
         self.id.truncate(n);
@@ -70,6 +75,7 @@ impl<const D: usize> Particles<D> {
         self.vel.push(SVector::zeros());
         self.rho.push(0.0);
         self.p.push(0.0);
+        self.p_alpha.push(0.0);
         self.kind.push(kind);
         self.body.push(body);
         self.id.push(id);
@@ -91,6 +97,7 @@ impl<const D: usize> Particles<D> {
             self.vel.len(),
             self.rho.len(),
             self.p.len(),
+            self.p_alpha.len(),
             self.kind.len(),
             self.body.len(),
             self.id.len(),

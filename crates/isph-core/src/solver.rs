@@ -133,6 +133,9 @@ struct Scratch<const D: usize> {
     rhs_alpha: Vec<f64>,
     x_alpha: Vec<f64>,
     air_owner: Vec<u32>,
+    u_src: Vec<SVector<f64, D>>,
+    p_prev: Vec<f64>,
+    disp_alpha: Vec<SVector<f64, D>>,
 }
 
 /// Smallest fraction θ of a particle–air pair that lies in the fluid
@@ -406,6 +409,10 @@ impl<const D: usize> Solver<D> {
         self.eddy_viscosity();
         let nu_t_max = self.scratch.nu_t.iter().copied().fold(0.0, f64::max);
         self.predictor(dt);
+        self.find_air_owners();
+        if self.params.incremental {
+            self.incremental_source(dt);
+        }
         self.assemble(dt, alpha);
         let t2 = std::time::Instant::now();
         let res = self.solve_ppe()?;
@@ -523,6 +530,7 @@ impl<const D: usize> Solver<D> {
             permute(&mut p.vel, &sc.perm, &mut sc.tmp_v);
             permute(&mut p.rho, &sc.perm, &mut sc.tmp_f);
             permute(&mut p.p, &sc.perm, &mut sc.tmp_f);
+            permute(&mut p.p_alpha, &sc.perm, &mut sc.tmp_f);
             permute(&mut p.kind, &sc.perm, &mut sc.tmp_kind);
             permute(&mut p.body, &sc.perm, &mut sc.tmp_u16);
             permute(&mut p.id, &sc.perm, &mut sc.tmp_u32);
@@ -740,29 +748,17 @@ impl<const D: usize> Solver<D> {
         });
     }
 
-    /// Steps 6–7: source term and Morris-Laplacian matrix of the stabilized PPE,
-    /// Asai 2012, Eq. (3.9):
-    /// ⟨∇²p⟩_i = (ρ0/Δt)⟨∇·u*⟩_i + α(ρ_ref − ⟨ρ⟩_i)/Δt², solved as −L p = −b.
-    fn assemble(&mut self, dt: f64, alpha: f64) {
+    /// With air ghosts, the free-surface fluid particle nearest to each dummy above
+    /// the waterline (an air dummy: inactive, flagged as surface), or u32::MAX.
+    /// Without ghosts it stays all u32::MAX (`ghosts` is a fixed parameter).
+    fn find_air_owners(&mut self) {
         let p = &self.state.particles;
         let sc = &mut self.scratch;
         let n = p.len();
         let nl = &sc.nl;
-        let v = self.params.volume();
-        let rho0 = self.params.rho0;
-        let eta2 = self.params.eta2_over_h2 * self.params.h * self.params.h;
         let active = &sc.active;
-        let excluded = &sc.excluded;
-        let u_star = &sc.u_star;
         let free_surface = &p.free_surface;
         let ghosts = self.params.air_ghosts;
-        let air = &sc.air;
-        let split = self.params.exact_projection.is_some();
-        let neumann = self.params.wall_rows == WallRows::Neumann;
-        let half_d0 = 0.5 * self.params.d0;
-        // With air ghosts, the free-surface fluid particle nearest to each dummy above
-        // the waterline (an air dummy: inactive, flagged as surface), or u32::MAX.
-        // Without ghosts it stays all u32::MAX (`ghosts` is a fixed parameter).
         sc.air_owner.resize(n, u32::MAX);
         if ghosts {
             sc.air_owner.par_iter_mut().enumerate().for_each(|(j, o)| {
@@ -784,6 +780,78 @@ impl<const D: usize> Solver<D> {
                 }
             });
         }
+    }
+
+    /// The incremental pressure correction (Goda 1979; van Kan 1986): the last step's
+    /// pressure p^n on this step's unknowns (zero at the free surface, the dry dummies
+    /// and the ghosts), and the velocity u** = u* − (Δt/ρ0) G p^n whose divergence is
+    /// the PPE's source; the PPE then solves for the increment δp and the corrector
+    /// applies p^{n+1} = p^n + δp to u*. A state with G p = ρ0 (g + viscous) has
+    /// u** with no divergence, δp = 0, and is the scheme's fixed point, whatever the
+    /// Morris Laplacian's error on it.
+    fn incremental_source(&mut self, dt: f64) {
+        let p = &self.state.particles;
+        let sc = &mut self.scratch;
+        let n = p.len();
+        sc.p_prev.resize(n, 0.0);
+        let active = &sc.active;
+        sc.p_prev.par_iter_mut().enumerate().for_each(|(i, pp)| {
+            *pp = if active[i] {
+                p.p[i] - p.p_alpha[i]
+            } else {
+                0.0
+            }
+        });
+        let v = self.params.volume();
+        let closure = SurfaceClosure {
+            linear: self.params.ghost_pressure == GhostPressure::Linear,
+            half_d0: 0.5 * self.params.d0,
+            air: &sc.air,
+            air_owner: &sc.air_owner,
+        };
+        sc.u_src.resize(n, SVector::zeros());
+        let pr = &sc.p_prev;
+        let pk = |k: usize| pr[k].max(0.0);
+        Self::fill_ghost_grad(v, p, &closure, &pk, &mut sc.ghost_grad);
+        let gg = &*sc.ghost_grad;
+        let nl = &sc.nl;
+        let u_star = &sc.u_star;
+        let dt_over_rho = dt / self.params.rho0;
+        sc.u_src.par_iter_mut().enumerate().for_each(|(i, un)| {
+            *un = if p.kind[i] == Kind::Fluid {
+                u_star[i] - dt_over_rho * Self::adjoint_gradient_at(i, v, nl, p, &closure, gg, &pk)
+            } else {
+                u_star[i]
+            };
+        });
+    }
+
+    /// Steps 6–7: source term and Morris-Laplacian matrix of the stabilized PPE,
+    /// Asai 2012, Eq. (3.9):
+    /// ⟨∇²p⟩_i = (ρ0/Δt)⟨∇·u*⟩_i + α(ρ_ref − ⟨ρ⟩_i)/Δt², solved as −L p = −b.
+    fn assemble(&mut self, dt: f64, alpha: f64) {
+        let p = &self.state.particles;
+        let sc = &mut self.scratch;
+        let n = p.len();
+        let nl = &sc.nl;
+        let v = self.params.volume();
+        let rho0 = self.params.rho0;
+        let eta2 = self.params.eta2_over_h2 * self.params.h * self.params.h;
+        let active = &sc.active;
+        let excluded = &sc.excluded;
+        // The incremental correction's source is the divergence of u* less the last
+        // pressure's push (`incremental_source`).
+        let u_star = if self.params.incremental {
+            &sc.u_src
+        } else {
+            &sc.u_star
+        };
+        let free_surface = &p.free_surface;
+        let ghosts = self.params.air_ghosts;
+        let air = &sc.air;
+        let split = self.params.exact_projection.is_some() || self.params.incremental;
+        let neumann = self.params.wall_rows == WallRows::Neumann;
+        let half_d0 = 0.5 * self.params.d0;
         let air_owner = &sc.air_owner;
         let closure = SurfaceClosure {
             linear: ghosts && self.params.ghost_pressure == GhostPressure::Linear,
@@ -891,7 +959,9 @@ impl<const D: usize> Solver<D> {
                 let relax = alpha * deficit / (dt * dt);
                 if split {
                     // The exact projection solves the divergence part with −D G and
-                    // the α part with the Morris Laplacian (`solve_ppe`).
+                    // the α part with the Morris Laplacian; the incremental correction
+                    // solves the α part whole and the divergence part as an increment
+                    // (`solve_ppe`).
                     *b = -rho0 / dt * div;
                     *ba = -relax;
                 } else {
@@ -956,8 +1026,14 @@ impl<const D: usize> Solver<D> {
         let p = &self.state.particles;
         let n = p.len();
         sc.x.resize(n, 0.0);
+        let incremental = self.params.incremental;
         sc.x.par_iter_mut().enumerate().for_each(|(i, x)| {
-            *x = if sc.active[i] { p.p[i] } else { 0.0 };
+            // The increment starts from zero (its size is this step's change).
+            *x = if sc.active[i] && !incremental {
+                p.p[i]
+            } else {
+                0.0
+            };
         });
         let a = CsrMatrix {
             start: &sc.nl.start,
@@ -985,6 +1061,56 @@ impl<const D: usize> Solver<D> {
             }
         };
         let res = match self.params.exact_projection {
+            None if incremental => {
+                // The α part whole, warm-started from the last one: its source is a
+                // density error, not a divergence, and carried from step to step it
+                // would integrate that error (an integral controller on the density).
+                let mut amg = amg;
+                sc.x_alpha.resize(n, 0.0);
+                sc.x_alpha.par_iter_mut().enumerate().for_each(|(i, x)| {
+                    *x = if sc.active[i] { p.p_alpha[i] } else { 0.0 };
+                });
+                let mut iterations = 0;
+                if sc.rhs_alpha.iter().any(|b| *b != 0.0) {
+                    let ra = pcg::solve(
+                        &a,
+                        &sc.rhs_alpha,
+                        &mut sc.x_alpha,
+                        self.params.cg.tolerance,
+                        self.params.cg.max_iterations,
+                        &mut sc.pcg,
+                        amg.as_deref_mut(),
+                    );
+                    if !ra.converged {
+                        return Err(SolverError::CgNotConverged {
+                            step: self.state.step,
+                            time: self.state.time,
+                            iterations: ra.iterations,
+                            residual: ra.residual,
+                            tolerance: self.params.cg.tolerance,
+                        });
+                    }
+                    iterations = ra.iterations;
+                } else {
+                    sc.x_alpha.iter_mut().for_each(|x| *x = 0.0);
+                }
+                let mut rd = pcg::solve(
+                    &a,
+                    &sc.rhs,
+                    &mut sc.x,
+                    self.params.cg.tolerance,
+                    self.params.cg.max_iterations,
+                    &mut sc.pcg,
+                    amg,
+                );
+                // p^{n+1} = p^n (its divergence part) + δp + this step's α part.
+                sc.x.par_iter_mut()
+                    .zip(sc.x_alpha.par_iter())
+                    .zip(sc.p_prev.par_iter())
+                    .for_each(|((x, xa), pp)| *x += xa + pp);
+                rd.iterations += iterations;
+                rd
+            }
             None => pcg::solve(
                 &a,
                 &sc.rhs,
@@ -1484,9 +1610,45 @@ impl<const D: usize> Solver<D> {
         let nl = &sc.nl;
         let v = self.params.volume();
         let rho0 = self.params.rho0;
-        let pr = &sc.x;
+        let incremental = self.params.incremental;
+        if incremental {
+            // The velocity takes the divergence part only; the α part moves the
+            // particles (below).
+            sc.p_prev.resize(n, 0.0);
+            sc.p_prev
+                .par_iter_mut()
+                .zip(sc.x.par_iter().zip(sc.x_alpha.par_iter()))
+                .for_each(|(pd, (x, xa))| *pd = x - xa);
+        }
+        let pr = if incremental { &sc.p_prev } else { &sc.x };
         let u_star = &sc.u_star;
         sc.vel_new.resize(n, SVector::zeros());
+        // The incremental correction's density-invariance part as a displacement,
+        // δx = −(Δt²/ρ0) G p_α: the paper's α pressure moves the particles by this in
+        // its step, and the next projection takes the velocity it leaves back out; here
+        // it never enters the velocity, so the increment does not integrate it.
+        sc.disp_alpha.resize(n, SVector::zeros());
+        let with_disp = incremental && sc.x_alpha.iter().any(|x| *x != 0.0);
+        if with_disp {
+            let closure = SurfaceClosure {
+                linear: self.params.ghost_pressure == GhostPressure::Linear,
+                half_d0: 0.5 * self.params.d0,
+                air: &sc.air,
+                air_owner: &sc.air_owner,
+            };
+            let xa = &sc.x_alpha;
+            let pk = |k: usize| xa[k].max(0.0);
+            Self::fill_ghost_grad(v, p, &closure, &pk, &mut sc.ghost_grad);
+            let gg = &*sc.ghost_grad;
+            let c = dt * dt / rho0;
+            sc.disp_alpha.par_iter_mut().enumerate().for_each(|(i, d)| {
+                *d = if p.kind[i] == Kind::Fluid {
+                    -c * Self::adjoint_gradient_at(i, v, nl, p, &closure, gg, &pk)
+                } else {
+                    SVector::zeros()
+                };
+            });
+        }
         if self.params.air_ghosts {
             let closure = SurfaceClosure {
                 linear: self.params.ghost_pressure == GhostPressure::Linear,
@@ -1523,16 +1685,24 @@ impl<const D: usize> Solver<D> {
             });
         }
         if !st.loads.is_empty() {
-            Self::body_loads(&self.params, nl, p, pr, &sc.nu_t, &mut st.loads);
+            // The loads take the whole pressure, α part included.
+            Self::body_loads(&self.params, nl, p, &sc.x, &sc.nu_t, &mut st.loads);
         }
         let p = &mut st.particles;
         std::mem::swap(&mut p.vel, &mut sc.vel_new);
         p.p.copy_from_slice(&sc.x);
+        if self.params.incremental {
+            p.p_alpha.copy_from_slice(&sc.x_alpha);
+        }
         let vel = &p.vel;
         let kind = &p.kind;
+        let disp = &sc.disp_alpha;
         p.pos.par_iter_mut().enumerate().for_each(|(i, x)| {
             if kind[i] == Kind::Fluid {
                 *x += dt * vel[i];
+                if with_disp {
+                    *x += disp[i];
+                }
             }
         });
         if let Some(sh) = self.params.shifting {
@@ -1576,6 +1746,7 @@ mod tests {
             p.vel.push(SVector::zeros());
             p.rho.push(1000.0);
             p.p.push(0.0);
+            p.p_alpha.push(0.0);
             p.kind.push(kind);
             p.body.push(if kind == Kind::Wall { 0 } else { NO_BODY });
             p.id.push(p.id.len() as u32);
@@ -1611,6 +1782,7 @@ mod tests {
             surface_criterion: SurfaceCriterion::Density { ratio: 0.95 },
             air_ghosts: true,
             exact_projection: None,
+            incremental: false,
             wall_rows: WallRows::Morris,
             ghost_pressure: crate::params::GhostPressure::Zero,
             time_stepping: TimeStepping::Fixed { dt: 1e-4 },
@@ -1646,6 +1818,7 @@ mod tests {
                 p.vel.push(SVector::zeros());
                 p.rho.push(1000.0);
                 p.p.push(0.0);
+                p.p_alpha.push(0.0);
                 p.kind.push(Kind::Fluid);
                 p.body.push(NO_BODY);
                 p.id.push(p.id.len() as u32);
