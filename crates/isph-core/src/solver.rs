@@ -1935,6 +1935,7 @@ mod tests {
                 })
                 .collect();
             s.scratch.nu_t = vec![0.0; n];
+            s.find_air_owners();
             s.assemble(dt, 0.0);
             let sc = &mut s.scratch;
             sc.x = (0..n)
