@@ -1060,6 +1060,14 @@ impl<const D: usize> Solver<D> {
                 Some(&mut sc.amg)
             }
         };
+        let (step, time, tolerance) = (self.state.step, self.state.time, self.params.cg.tolerance);
+        let cg_failed = |r: &pcg::PcgResult| SolverError::CgNotConverged {
+            step,
+            time,
+            iterations: r.iterations,
+            residual: r.residual,
+            tolerance,
+        };
         let res = match self.params.exact_projection {
             None if incremental => {
                 // The α part whole, warm-started from the last one: its source is a
@@ -1070,29 +1078,18 @@ impl<const D: usize> Solver<D> {
                 sc.x_alpha.par_iter_mut().enumerate().for_each(|(i, x)| {
                     *x = if sc.active[i] { p.p_alpha[i] } else { 0.0 };
                 });
-                let mut iterations = 0;
-                if sc.rhs_alpha.iter().any(|b| *b != 0.0) {
-                    let ra = pcg::solve(
-                        &a,
-                        &sc.rhs_alpha,
-                        &mut sc.x_alpha,
-                        self.params.cg.tolerance,
-                        self.params.cg.max_iterations,
-                        &mut sc.pcg,
-                        amg.as_deref_mut(),
-                    );
-                    if !ra.converged {
-                        return Err(SolverError::CgNotConverged {
-                            step: self.state.step,
-                            time: self.state.time,
-                            iterations: ra.iterations,
-                            residual: ra.residual,
-                            tolerance: self.params.cg.tolerance,
-                        });
-                    }
-                    iterations = ra.iterations;
-                } else {
-                    sc.x_alpha.iter_mut().for_each(|x| *x = 0.0);
+                // (A zero source, the common case, returns x = 0 at once.)
+                let ra = pcg::solve(
+                    &a,
+                    &sc.rhs_alpha,
+                    &mut sc.x_alpha,
+                    self.params.cg.tolerance,
+                    self.params.cg.max_iterations,
+                    &mut sc.pcg,
+                    amg.as_deref_mut(),
+                );
+                if !ra.converged {
+                    return Err(cg_failed(&ra));
                 }
                 let mut rd = pcg::solve(
                     &a,
@@ -1108,7 +1105,7 @@ impl<const D: usize> Solver<D> {
                     .zip(sc.x_alpha.par_iter())
                     .zip(sc.p_prev.par_iter())
                     .for_each(|((x, xa), pp)| *x += xa + pp);
-                rd.iterations += iterations;
+                rd.iterations += ra.iterations;
                 rd
             }
             None => pcg::solve(
@@ -1137,13 +1134,7 @@ impl<const D: usize> Solver<D> {
                     amg.as_deref_mut(),
                 );
                 if !ra.converged {
-                    return Err(SolverError::CgNotConverged {
-                        step: self.state.step,
-                        time: self.state.time,
-                        iterations: ra.iterations,
-                        residual: ra.residual,
-                        tolerance: self.params.cg.tolerance,
-                    });
+                    return Err(cg_failed(&ra));
                 }
                 // The divergence part on −D G + ε L, warm-started from the last
                 // pressure less this step's α part.
@@ -1182,13 +1173,7 @@ impl<const D: usize> Solver<D> {
             }
         };
         if !res.converged {
-            return Err(SolverError::CgNotConverged {
-                step: self.state.step,
-                time: self.state.time,
-                iterations: res.iterations,
-                residual: res.residual,
-                tolerance: self.params.cg.tolerance,
-            });
+            return Err(cg_failed(&res));
         }
         if let Some(i) = sc.x.iter().position(|v| !v.is_finite()) {
             return Err(SolverError::NonFinite {
