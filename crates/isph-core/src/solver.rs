@@ -1614,13 +1614,15 @@ impl<const D: usize> Solver<D> {
         // it never enters the velocity, so the increment does not integrate it.
         sc.disp_alpha.resize(n, SVector::zeros());
         let with_disp = incremental && sc.x_alpha.iter().any(|x| *x != 0.0);
+        // The surface closure of the adjoint gradient, for the displacement and the
+        // corrector alike (with air ghosts only).
+        let closure = SurfaceClosure {
+            linear: self.params.ghost_pressure == GhostPressure::Linear,
+            half_d0: 0.5 * self.params.d0,
+            air: &sc.air,
+            air_owner: &sc.air_owner,
+        };
         if with_disp {
-            let closure = SurfaceClosure {
-                linear: self.params.ghost_pressure == GhostPressure::Linear,
-                half_d0: 0.5 * self.params.d0,
-                air: &sc.air,
-                air_owner: &sc.air_owner,
-            };
             let xa = &sc.x_alpha;
             let pk = |k: usize| xa[k].max(0.0);
             Self::fill_ghost_grad(v, p, &closure, &pk, &mut sc.ghost_grad);
@@ -1635,12 +1637,6 @@ impl<const D: usize> Solver<D> {
             });
         }
         if self.params.air_ghosts {
-            let closure = SurfaceClosure {
-                linear: self.params.ghost_pressure == GhostPressure::Linear,
-                half_d0: 0.5 * self.params.d0,
-                air: &sc.air,
-                air_owner: &sc.air_owner,
-            };
             Self::adjoint_gradient_correct(
                 v,
                 dt / rho0,
