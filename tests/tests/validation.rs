@@ -390,11 +390,57 @@ fn dam_break_front_neumann_wall_rows_coarse() {
     assert!(front.windows(2).all(|w| w[1].1 >= w[0].1 - 0.02));
 }
 
+/// The dam break with the incremental pressure correction to 1.5 s, past the far-wall
+/// impact (about 0.35 s) and the plunging wave: the energy does not come back in
+/// bursts. Measured 2026-12-17, E_k sampled every step (the largest after 0.6 s against
+/// the largest before): with the default fade (`ppe.incremental_fade` 10) 38.5 against
+/// 89.9 J/m, 1 particle lost; with the whole memory (`ppe.incremental_fade = 0`) 142.8
+/// against 100.2 J/m, 6 lost. (Sampled every 0.01 s by `isph-validate dam-break` to 2 s:
+/// 24.6 against 89.8 J/m and none lost with the fade, 245.8 J/m at 0.99 s and 4 lost
+/// without it; without the increment 20.4 against 92.1 J/m, none lost.) The splashing
+/// after the impact is chaotic, so the bounds leave room for another realisation.
+#[test]
+fn dam_break_incremental_correction_without_energy_bursts_coarse() {
+    let (mut s, _, _) = solver2(
+        "dam_break_2d.toml",
+        &[
+            "particles.d0=0.02",
+            "free_surface.air_ghosts=true",
+            "ppe.wall_rows=neumann",
+            "ppe.incremental=true",
+        ],
+    );
+    let m = s.params().rho0 * s.params().volume();
+    let (mut before, mut after): (f64, f64) = (0.0, 0.0);
+    while s.time() < 1.5 {
+        s.step(f64::INFINITY).unwrap();
+        let p = s.particles();
+        let ek: f64 = (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Fluid)
+            .map(|i| 0.5 * m * p.vel[i].norm_squared())
+            .sum();
+        if s.time() <= 0.6 {
+            before = before.max(ek);
+        } else {
+            after = after.max(ek);
+        }
+    }
+    let lost = s.state().n_lost;
+    eprintln!(
+        "coarse dam break, incremental correction to 1.5 s: largest E_k {before:.1} J/m before 0.6 s, {after:.1} after, {lost} lost"
+    );
+    assert!(lost <= 2, "{lost} particles lost");
+    assert!(
+        after < 0.6 * before,
+        "energy burst after the impact: {after:.1} J/m against {before:.1} before 0.6 s"
+    );
+}
+
 /// The dam break with the incremental pressure correction (air ghosts, Neumann wall
 /// rows, α = 0.15, the α part as a displacement; ARCHITECTURE.md, "Incremental
 /// pressure correction"): no particle lost, and the front as close to the experiments
-/// as without the increment (measured max |ΔZ| 0.146 for T ≤ 2.5: 0.146 against
-/// Martin & Moyce, 0.084 against Koshizuka & Oka; without it 0.139).
+/// as without the increment (measured max |ΔZ| 0.156 for T ≤ 2.5 with the default
+/// memory fade, 0.146 with the whole memory; without the increment 0.139).
 #[test]
 fn dam_break_front_incremental_correction_coarse() {
     let (worst, front, lost) = dam_break_front(&[

@@ -259,6 +259,10 @@ impl LoadedCase {
             air_ghosts: c.free_surface.air_ghosts.unwrap_or(false),
             exact_projection: c.ppe.exact_projection,
             incremental: c.ppe.incremental,
+            incremental_fade: c
+                .ppe
+                .incremental_fade
+                .unwrap_or(crate::schema::DEFAULT_INCREMENTAL_FADE),
             ghost_pressure: match c.free_surface.ghost_pressure.unwrap_or_default() {
                 crate::schema::GhostPressureKind::Zero => isph_core::GhostPressure::Zero,
                 crate::schema::GhostPressureKind::Linear => isph_core::GhostPressure::Linear,

@@ -264,6 +264,20 @@ impl LoadedCase {
                 ));
             }
         }
+        if let Some(fade) = c.ppe.incremental_fade {
+            if !(fade.is_finite() && fade >= 0.0) {
+                return Err(self.invalid(
+                    "ppe.incremental_fade",
+                    format!("must be finite and non-negative, got {fade}"),
+                ));
+            }
+            if !c.ppe.incremental {
+                return Err(self.invalid(
+                    "ppe.incremental_fade",
+                    "only applies to the incremental correction: set ppe.incremental = true",
+                ));
+            }
+        }
         if c.ppe.incremental {
             if c.free_surface.air_ghosts != Some(true) {
                 return Err(self.invalid(

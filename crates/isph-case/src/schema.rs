@@ -119,6 +119,13 @@ pub struct Ppe {
     /// `exact_projection`. Default `false` (the paper's projection).
     #[serde(default)]
     pub incremental: bool,
+    /// With `incremental`: the fade c of the pressure memory (dimensionless, ≥ 0).
+    /// Each step the last pressure is scaled by exp(−c Δt S̄), S̄ the fluid's mean
+    /// strain rate (1/s): still water keeps its whole memory, a violent flow forgets
+    /// it over 1/(c S̄). Absent: 10 (`DEFAULT_INCREMENTAL_FADE`); 0 keeps the whole
+    /// memory.
+    #[serde(default)]
+    pub incremental_fade: Option<f64>,
     /// How the dummy wall particles' rows enter the Morris Laplacian: `"morris"` (the
     /// paper's, default: coupled to every neighbour) or `"neumann"` (an extension:
     /// coupled to fluid only, fluid–dummy weights halved, so that the wall rows are a
@@ -158,6 +165,7 @@ impl Default for Ppe {
             preconditioner: PreconditionerKind::Jacobi,
             exact_projection: None,
             incremental: false,
+            incremental_fade: None,
             wall_rows: WallRowsKind::Morris,
         }
     }
@@ -549,6 +557,12 @@ impl Default for Output {
         }
     }
 }
+
+/// The incremental correction's memory fade when `ppe.incremental_fade` is absent
+/// (dimensionless). Measured on the coarse dam break: 10 and 50 both remove the energy
+/// bursts after the far-wall impact, and the still tank's decay is the same as with 0
+/// (ARCHITECTURE.md, "Incremental pressure correction").
+pub const DEFAULT_INCREMENTAL_FADE: f64 = 10.0;
 
 fn default_rho0() -> f64 {
     1000.0

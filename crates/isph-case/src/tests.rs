@@ -256,9 +256,34 @@ fn incremental_correction_needs_the_air_ghosts_and_no_exact_projection() {
         e.contains("ppe.incremental") && e.contains("exact_projection"),
         "{e}"
     );
-    let c = load_str(HYDRO, &[ghosts, inc]).unwrap();
+    let c = load_str(HYDRO, &[ghosts.clone(), inc.clone()]).unwrap();
     assert!(c.ppe.incremental);
+    assert_eq!(c.ppe.incremental_fade, None);
     assert!(!load_str(HYDRO, &[]).unwrap().ppe.incremental);
+    // The memory fade: only with the increment, finite and non-negative.
+    let e = load_str(HYDRO, &["ppe.incremental_fade=10".into()])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("ppe.incremental_fade") && e.contains("ppe.incremental = true"),
+        "{e}"
+    );
+    let e = load_str(
+        HYDRO,
+        &[
+            ghosts.clone(),
+            inc.clone(),
+            "ppe.incremental_fade=-1".into(),
+        ],
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("ppe.incremental_fade") && e.contains("non-negative"),
+        "{e}"
+    );
+    let c = load_str(HYDRO, &[ghosts, inc, "ppe.incremental_fade=0".into()]).unwrap();
+    assert_eq!(c.ppe.incremental_fade, Some(0.0));
 }
 
 #[test]

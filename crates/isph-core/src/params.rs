@@ -175,6 +175,14 @@ pub struct Params<const D: usize> {
     /// forces exactly (ARCHITECTURE.md, "Incremental pressure correction"). `false` is
     /// the paper's pressure (non-incremental) projection.
     pub incremental: bool,
+    /// The fade of the incremental correction's pressure memory c (dimensionless,
+    /// ≥ 0): each step the memory p^n is scaled by exp(−c Δt S̄), S̄ the mean strain
+    /// rate of the fluid (1/s; Violeau & Issa 2007). Still water (S̄ → 0) keeps its
+    /// whole memory and its fixed point; a violent flow forgets over 1/(c S̄), which
+    /// stops the memory from carrying pressure modes that the increment cannot correct
+    /// (ARCHITECTURE.md, "Incremental pressure correction"). 0 keeps the whole memory.
+    /// Only used with `incremental`.
+    pub incremental_fade: f64,
     /// How the dummy wall particles' rows enter the Morris Laplacian of the PPE.
     pub wall_rows: WallRows,
     /// The pressure of the air ghosts and the dry dummies in the gradient (with
@@ -254,6 +262,12 @@ impl<const D: usize> Params<D> {
                         .into(),
                 );
             }
+        }
+        if !(self.incremental_fade.is_finite() && self.incremental_fade >= 0.0) {
+            return Err(format!(
+                "the incremental memory fade must be finite and non-negative, got {}",
+                self.incremental_fade
+            ));
         }
         if self.incremental {
             if !self.air_ghosts {

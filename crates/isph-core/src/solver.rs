@@ -135,6 +135,8 @@ struct Scratch<const D: usize> {
     air_owner: Vec<u32>,
     u_src: Vec<SVector<f64, D>>,
     p_prev: Vec<f64>,
+    /// Per-particle strain rate |S| for the incremental memory's fade (1/s).
+    strain: Vec<f64>,
     disp_alpha: Vec<SVector<f64, D>>,
 }
 
@@ -697,23 +699,30 @@ impl<const D: usize> Solver<D> {
         let nl = &sc.nl;
         let v = self.params.volume();
         let c2 = (sps.cs * sps.delta).powi(2);
-        let dp2 = (D + 2) as f64;
         sc.nu_t.par_iter_mut().enumerate().for_each(|(i, nt)| {
-            if p.kind[i] != Kind::Fluid {
-                *nt = 0.0;
-                return;
-            }
-            let mut s2 = 0.0;
-            for k in nl.start[i]..nl.start[i + 1] {
-                let j = nl.j[k] as usize;
-                let x = p.pos[i] - p.pos[j];
-                let r2 = x.norm_squared();
-                let uij = p.vel[i] - p.vel[j];
-                // r·∇W = F r², so (u·r)²/r⁴ · r·∇W = (u·r)² F / r².
-                s2 -= dp2 * v * uij.dot(&x).powi(2) * nl.grad[k] / r2;
-            }
-            *nt = c2 * s2.max(0.0).sqrt();
+            *nt = if p.kind[i] == Kind::Fluid {
+                c2 * Self::strain_rate(i, v, nl, p)
+            } else {
+                0.0
+            };
         });
+    }
+
+    /// The scalar strain rate |S| at particle i (1/s) from the velocities of the last
+    /// step, by the Violeau & Issa (2007) estimator (spec §7):
+    /// |S|² ≈ −(d+2) Σ_j V_j (u_ij·r_ij)²/r_ij⁴ (r_ij·∇_iW_ij).
+    fn strain_rate(i: usize, v: f64, nl: &NeighbourList, p: &Particles<D>) -> f64 {
+        let dp2 = (D + 2) as f64;
+        let mut s2 = 0.0;
+        for k in nl.start[i]..nl.start[i + 1] {
+            let j = nl.j[k] as usize;
+            let x = p.pos[i] - p.pos[j];
+            let r2 = x.norm_squared();
+            let uij = p.vel[i] - p.vel[j];
+            // r·∇W = F r², so (u·r)²/r⁴ · r·∇W = (u·r)² F / r².
+            s2 -= dp2 * v * uij.dot(&x).powi(2) * nl.grad[k] / r2;
+        }
+        s2.max(0.0).sqrt()
     }
 
     /// Step 5: predictor without pressure (Asai 2012, Eq. (2.5)), with the Morris
@@ -788,21 +797,43 @@ impl<const D: usize> Solver<D> {
     /// the PPE's source; the PPE then solves for the increment δp and the corrector
     /// applies p^{n+1} = p^n + δp to u*. A state with G p = ρ0 (g + viscous) has
     /// u** with no divergence, δp = 0, and is the scheme's fixed point, whatever the
-    /// Morris Laplacian's error on it.
+    /// Morris Laplacian's error on it. The memory p^n fades by exp(−c Δt S̄) with the
+    /// fluid's mean strain rate S̄ (`Params::incremental_fade`), which is 1 at rest.
     fn incremental_source(&mut self, dt: f64) {
         let p = &self.state.particles;
         let sc = &mut self.scratch;
         let n = p.len();
+        let v = self.params.volume();
+        // The memory's fade, exp(−c Δt S̄) with S̄ the fluid's mean strain rate
+        // (`Params::incremental_fade`). It is uniform: a fade varying from particle to
+        // particle puts a rough field into G p^n, which the Morris PPE corrects least
+        // (the coarse dam break then bursts again). The sum runs in particle order, so
+        // that the result does not depend on the thread count.
+        let fade = if self.params.incremental_fade > 0.0 {
+            let nl = &sc.nl;
+            sc.strain.resize(n, 0.0);
+            sc.strain.par_iter_mut().enumerate().for_each(|(i, s)| {
+                *s = if p.kind[i] == Kind::Fluid {
+                    Self::strain_rate(i, v, nl, p)
+                } else {
+                    0.0
+                };
+            });
+            let n_fluid = p.kind.iter().filter(|k| **k == Kind::Fluid).count();
+            let s_mean = sc.strain.iter().sum::<f64>() / n_fluid.max(1) as f64;
+            (-self.params.incremental_fade * dt * s_mean).exp()
+        } else {
+            1.0
+        };
         sc.p_prev.resize(n, 0.0);
         let active = &sc.active;
         sc.p_prev.par_iter_mut().enumerate().for_each(|(i, pp)| {
             *pp = if active[i] {
-                p.p[i] - p.p_alpha[i]
+                fade * (p.p[i] - p.p_alpha[i])
             } else {
                 0.0
             }
         });
-        let v = self.params.volume();
         let closure = SurfaceClosure {
             linear: self.params.ghost_pressure == GhostPressure::Linear,
             half_d0: 0.5 * self.params.d0,
@@ -1764,6 +1795,7 @@ mod tests {
             air_ghosts: true,
             exact_projection: None,
             incremental: false,
+            incremental_fade: 0.0,
             wall_rows: WallRows::Morris,
             ghost_pressure: crate::params::GhostPressure::Zero,
             time_stepping: TimeStepping::Fixed { dt: 1e-4 },
