@@ -1099,29 +1099,40 @@ impl<const D: usize> Solver<D> {
             residual: r.residual,
             tolerance,
         };
+        // The α part of the split schemes, on the Morris Laplacian. With the increment
+        // it is solved whole each step, warm-started from the last one: its source is a
+        // density error, not a divergence, and carried from step to step it would
+        // integrate that error (an integral controller on the density). With the exact
+        // projection it starts from zero: −D G (whose near-null modes ε L only just
+        // pins) would amplify the part of it outside the range of D by 1/ε. (A zero
+        // source, the common case, returns x = 0 at once.)
+        let mut amg = amg;
+        let mut alpha_iterations = 0;
+        if incremental || self.params.exact_projection.is_some() {
+            sc.x_alpha.resize(n, 0.0);
+            sc.x_alpha.par_iter_mut().enumerate().for_each(|(i, x)| {
+                *x = if incremental && sc.active[i] {
+                    p.p_alpha[i]
+                } else {
+                    0.0
+                };
+            });
+            let ra = pcg::solve(
+                &a,
+                &sc.rhs_alpha,
+                &mut sc.x_alpha,
+                self.params.cg.tolerance,
+                self.params.cg.max_iterations,
+                &mut sc.pcg,
+                amg.as_deref_mut(),
+            );
+            if !ra.converged {
+                return Err(cg_failed(&ra));
+            }
+            alpha_iterations = ra.iterations;
+        }
         let res = match self.params.exact_projection {
             None if incremental => {
-                // The α part whole, warm-started from the last one: its source is a
-                // density error, not a divergence, and carried from step to step it
-                // would integrate that error (an integral controller on the density).
-                let mut amg = amg;
-                sc.x_alpha.resize(n, 0.0);
-                sc.x_alpha.par_iter_mut().enumerate().for_each(|(i, x)| {
-                    *x = if sc.active[i] { p.p_alpha[i] } else { 0.0 };
-                });
-                // (A zero source, the common case, returns x = 0 at once.)
-                let ra = pcg::solve(
-                    &a,
-                    &sc.rhs_alpha,
-                    &mut sc.x_alpha,
-                    self.params.cg.tolerance,
-                    self.params.cg.max_iterations,
-                    &mut sc.pcg,
-                    amg.as_deref_mut(),
-                );
-                if !ra.converged {
-                    return Err(cg_failed(&ra));
-                }
                 let mut rd = pcg::solve(
                     &a,
                     &sc.rhs,
@@ -1136,7 +1147,7 @@ impl<const D: usize> Solver<D> {
                     .zip(sc.x_alpha.par_iter())
                     .zip(sc.p_prev.par_iter())
                     .for_each(|((x, xa), pp)| *x += xa + pp);
-                rd.iterations += ra.iterations;
+                rd.iterations += alpha_iterations;
                 rd
             }
             None => pcg::solve(
@@ -1149,24 +1160,6 @@ impl<const D: usize> Solver<D> {
                 amg,
             ),
             Some(eps) => {
-                // The α part on the Morris Laplacian, from zero: its source is not a
-                // divergence, and −D G (whose near-null modes ε L only just pins) would
-                // amplify the part of it outside the range of D by 1/ε.
-                let mut amg = amg;
-                sc.x_alpha.clear();
-                sc.x_alpha.resize(n, 0.0);
-                let ra = pcg::solve(
-                    &a,
-                    &sc.rhs_alpha,
-                    &mut sc.x_alpha,
-                    self.params.cg.tolerance,
-                    self.params.cg.max_iterations,
-                    &mut sc.pcg,
-                    amg.as_deref_mut(),
-                );
-                if !ra.converged {
-                    return Err(cg_failed(&ra));
-                }
                 // The divergence part on −D G + ε L, warm-started from the last
                 // pressure less this step's α part.
                 sc.x.par_iter_mut()
@@ -1199,7 +1192,7 @@ impl<const D: usize> Solver<D> {
                 sc.x.par_iter_mut()
                     .zip(sc.x_alpha.par_iter())
                     .for_each(|(x, xa)| *x += xa);
-                rd.iterations += ra.iterations;
+                rd.iterations += alpha_iterations;
                 rd
             }
         };
