@@ -191,6 +191,23 @@ impl<const D: usize> SurfaceClosure<'_, D> {
     fn dry(&self, pos: &[SVector<f64, D>], i: usize, j: usize) -> f64 {
         self.factor(pos, i, &pos[j], self.air_owner[j] as usize)
     }
+
+    /// The pressure of neighbour j seen from fluid particle i of pressure `pi` in the
+    /// adjoint gradient: a dry dummy's continuation −p_i c (linear closure), else `pk(j)`.
+    fn neighbour_pressure(
+        &self,
+        pos: &[SVector<f64, D>],
+        i: usize,
+        j: usize,
+        pi: f64,
+        pk: &impl Fn(usize) -> f64,
+    ) -> f64 {
+        if self.is_dry(j) {
+            -pi * self.dry(pos, i, j)
+        } else {
+            pk(j)
+        }
+    }
 }
 
 /// A stabilized-ISPH solver in `D` dimensions: parameters, state and scratch kept apart.
@@ -1284,12 +1301,18 @@ impl<const D: usize> Solver<D> {
     /// the pair pressure force of the momentum-conserving form (Asai 2012, Eq. (2.17)),
     /// f_j = V_i V_j (p_i + p_j) ∇_iW_ij on dummy j from fluid i, plus the reaction of
     /// the Morris viscous term (Eq. (2.19)), −ρ0 V_i V_j (ν_i + ν_j) F_ij (u_i − u_j).
-    /// Summed in particle order, so the result does not depend on the thread count.
+    /// The pressures are those the corrector applies: with the air ghosts the adjoint
+    /// gradient's no-tension clamp max(p, 0) and its dry-dummy closure (`closure`), so
+    /// that the load on the walls is the reaction of the force the fluid feels from
+    /// them; the paper forms apply p unclamped. Summed in particle order, so the result
+    /// does not depend on the thread count.
+    #[allow(clippy::too_many_arguments)]
     fn body_loads(
         params: &Params<D>,
         nl: &NeighbourList,
         p: &Particles<D>,
         pr: &[f64],
+        closure: Option<&SurfaceClosure<'_, D>>,
         nu_t: &[f64],
         loads: &mut [BodyLoad],
     ) {
@@ -1297,20 +1320,29 @@ impl<const D: usize> Solver<D> {
         let rho0 = params.rho0;
         let nu = params.nu;
         let eta2 = params.eta2_over_h2 * params.h * params.h;
+        let pk = |k: usize| match closure {
+            Some(_) => pr[k].max(0.0),
+            None => pr[k],
+        };
         loads.iter_mut().for_each(|l| *l = BodyLoad::default());
         for i in 0..p.len() {
             if p.kind[i] != Kind::Fluid {
                 continue;
             }
+            let pi = pk(i);
             for k in nl.start[i]..nl.start[i + 1] {
                 let j = nl.j[k] as usize;
                 if p.kind[j] != Kind::Wall {
                     continue;
                 }
+                let pj = match closure {
+                    Some(c) => c.neighbour_pressure(&p.pos, i, j, pi, &pk),
+                    None => pk(j),
+                };
                 let x = p.pos[i] - p.pos[j];
                 let r2 = x.norm_squared();
                 let g = nl.grad[k];
-                let fp = (v * v * (pr[i] + pr[j]) * g) * x;
+                let fp = (v * v * (pi + pj) * g) * x;
                 let f = g * r2 / (r2 + eta2);
                 let fv =
                     (-rho0 * v * v * (2.0 * nu + nu_t[i] + nu_t[j]) * f) * (p.vel[i] - p.vel[j]);
@@ -1514,11 +1546,7 @@ impl<const D: usize> Solver<D> {
             let j = nl.j[k] as usize;
             // The linear closure: a dry dummy above the waterline carries the
             // continuation of p_i through p = 0 at the surface.
-            let pj = if closure.is_dry(j) {
-                -pi * closure.dry(&p.pos, i, j)
-            } else {
-                pk(j)
-            };
+            let pj = closure.neighbour_pressure(&p.pos, i, j, pi, pk);
             grad += (v * (pi + pj) * nl.grad[k]) * (p.pos[i] - p.pos[j]);
         }
         for &(g, f) in &air.r_pairs[air.r_start[i]..air.r_start[i + 1]] {
@@ -1690,8 +1718,10 @@ impl<const D: usize> Solver<D> {
             });
         }
         if !st.loads.is_empty() {
-            // The loads take the whole pressure, α part included.
-            Self::body_loads(&self.params, nl, p, &sc.x, &sc.nu_t, &mut st.loads);
+            // The loads take the whole pressure, α part included, as the corrector
+            // applies it (the no-tension clamp with the air ghosts).
+            let closure = self.params.air_ghosts.then_some(&closure);
+            Self::body_loads(&self.params, nl, p, &sc.x, closure, &sc.nu_t, &mut st.loads);
         }
         let p = &mut st.particles;
         std::mem::swap(&mut p.vel, &mut sc.vel_new);
