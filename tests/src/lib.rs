@@ -31,16 +31,3 @@ pub fn solver2(
     let solver = isph_core::Solver::new(s.params.clone(), s.particles).expect("solver builds");
     (solver, s.probes, v)
 }
-
-/// Overrides that turn the shipped 2D cases' extensions off and give the paper's
-/// scheme (Asai 2012): no air ghosts (its gradient forms), the Morris wall rows, the
-/// non-incremental projection.
-pub const PAPER_FORMS: [&str; 3] = [
-    "free_surface.air_ghosts=false",
-    "ppe.wall_rows=morris",
-    "ppe.incremental=false",
-];
-
-/// Overrides that keep the shipped cases' air ghosts but turn the incremental
-/// correction off (for the extensions' tests that predate it or exclude it).
-pub const NOT_INCREMENTAL: [&str; 1] = ["ppe.incremental=false"];

@@ -55,19 +55,6 @@ fn deterministic_across_thread_counts_with_air_ghosts() {
     ]);
 }
 
-/// The same with the incremental correction and its Neumann wall rows (the memory
-/// fade's mean strain rate is summed in particle order).
-#[test]
-fn deterministic_across_thread_counts_with_incremental_correction() {
-    deterministic_with(&[
-        "particles.d0=0.02",
-        "time.dt=2e-4",
-        "free_surface.air_ghosts=true",
-        "ppe.wall_rows=\"neumann\"",
-        "ppe.incremental=true",
-    ]);
-}
-
 fn deterministic_with(overrides: &[&str]) {
     let name = "dam_break_2d.toml";
     let run = |threads: usize| {

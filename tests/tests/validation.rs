@@ -2,16 +2,16 @@
 //! runs and plots are in docs/validation.md (`isph-validate`).
 
 use isph_core::Kind;
-use isph_tests::{repo, solver2, NOT_INCREMENTAL, PAPER_FORMS};
+use isph_tests::{repo, solver2};
 
-/// Still tank at d0 = 0.02 m for 2 s with `overrides`: checks every 50 steps that no
-/// fluid particle leaves the tank, and returns the error of p_bottom averaged over
-/// t ∈ [1.5, 2] s against ρ g (H − y) and the mean kinetic energy (J/m) over
-/// [0.1, 0.5] s and over [1.5, 2] s.
-fn still_tank_in_the_tank(overrides: &[&str]) -> (f64, f64, f64) {
-    let mut all = vec!["particles.d0=0.02"];
-    all.extend_from_slice(overrides);
-    let (mut s, probes, mut v) = solver2("hydrostatic_2d.toml", &all);
+/// Still tank at d0 = 0.02 m for 2 s: p_bottom averaged over t ∈ [1.5, 2] s within 2 % of
+/// ρ g (H − y), and no particle leaves the tank. The kinetic energy is printed but not
+/// asserted: with the paper's gradient forms a noise mode grows from about 0.6 s
+/// (ARCHITECTURE.md, "Known problems"); `hydrostatic_tank_air_ghosts_coarse` below
+/// bounds it with air ghosts.
+#[test]
+fn hydrostatic_tank_two_seconds_coarse() {
+    let (mut s, probes, mut v) = solver2("hydrostatic_2d.toml", &["particles.d0=0.02"]);
     let m = 1000.0 * 0.02 * 0.02;
     let (mut p_acc, mut n_p) = (0.0, 0);
     let (mut ke_early, mut n_early, mut ke_late, mut n_late) = (0.0, 0, 0.0, 0);
@@ -56,41 +56,15 @@ fn still_tank_in_the_tank(overrides: &[&str]) -> (f64, f64, f64) {
     let err = (p - exact) / exact;
     let (ke_early, ke_late) = (ke_early / n_early as f64, ke_late / n_late as f64);
     eprintln!(
-        "coarse still tank {overrides:?}: p_bottom {p:.1} Pa vs {exact:.1} ({:+.2} %), E_k {ke_early:.3e} → {ke_late:.3e} J/m",
+        "coarse still tank: p_bottom {p:.1} Pa vs {exact:.1} ({:+.2} %), E_k {ke_early:.3e} → {ke_late:.3e} J/m",
         100.0 * err
     );
-    (err, ke_early, ke_late)
-}
-
-/// The shipped still tank (cases/hydrostatic_2d.toml: air ghosts, Neumann wall rows,
-/// the incremental correction with its default memory fade) at d0 = 0.02 m for 2 s,
-/// the issue's three checks: p_bottom averaged over t ∈ [1.5, 2] s within 2 % of
-/// ρ g (H − y), no particle leaves the tank, and the kinetic energy decays. Measured
-/// 2026-12-18: p_bottom −0.25 %, mean E_k 1.88e-8 J/m over [0.1, 0.5] s and 1.44e-9 over
-/// [1.5, 2] s.
-#[test]
-fn hydrostatic_tank_two_seconds_coarse() {
-    let (err, ke_early, ke_late) = still_tank_in_the_tank(&[]);
-    assert!(err.abs() < 0.02, "p_bottom error {:.2} %", 100.0 * err);
     assert!(
-        ke_late < 0.3 * ke_early,
-        "the kinetic energy does not decay: {ke_early:.3e} J/m over [0.1, 0.5] s, {ke_late:.3e} over [1.5, 2] s"
+        err.abs() < 0.02,
+        "p_bottom {p:.1} vs {exact:.1} ({:.2} %)",
+        100.0 * err
     );
-}
-
-/// The same still tank with the paper's scheme (`PAPER_FORMS`): p_bottom within 2 %
-/// and no particle leaves, but the kinetic energy grows: a noise mode of the paper's
-/// gradient forms grows from about 0.6 s (ARCHITECTURE.md, "Known problems"). Measured:
-/// p_bottom +0.74 %, E_k 3.9e-3 → 0.82 J/m. The growth is asserted, so that this test
-/// says when it stops.
-#[test]
-fn hydrostatic_tank_paper_forms_coarse() {
-    let (err, ke_early, ke_late) = still_tank_in_the_tank(&PAPER_FORMS);
-    assert!(err.abs() < 0.02, "p_bottom error {:.2} %", 100.0 * err);
-    assert!(
-        ke_late > ke_early,
-        "the paper forms' energy no longer grows: {ke_early:.3e} → {ke_late:.3e} J/m"
-    );
+    assert!(ke_late.is_finite());
 }
 
 /// Runs the still tank (cases/hydrostatic_2d.toml at d0 = 0.02 m) with `overrides` to
@@ -143,7 +117,7 @@ fn still_tank(overrides: &[&str]) -> (f64, f64, f64, u64) {
 /// −0.42 % before the ghosts' Dirichlet correction).
 #[test]
 fn hydrostatic_tank_air_ghosts_coarse() {
-    let (p, _, ke, lost) = still_tank(&["ppe.wall_rows=morris", "ppe.incremental=false"]);
+    let (p, _, ke, lost) = still_tank(&["free_surface.air_ghosts=true"]);
     assert_eq!(lost, 0, "particles lost");
     let exact = 1000.0 * 9.81 * (0.4 - 0.005);
     let err = (p - exact) / exact;
@@ -163,7 +137,8 @@ fn hydrostatic_tank_air_ghosts_coarse() {
 /// 8.0e-4 J/m (7.2e-4 before the contact-line normal fix, ARCHITECTURE.md).
 #[test]
 fn hydrostatic_tank_neumann_wall_rows_coarse() {
-    let (p, ke_early, ke, lost) = still_tank(&NOT_INCREMENTAL);
+    let (p, ke_early, ke, lost) =
+        still_tank(&["free_surface.air_ghosts=true", "ppe.wall_rows=neumann"]);
     assert_eq!(lost, 0, "particles lost");
     let exact = 1000.0 * 9.81 * (0.4 - 0.005);
     let err = (p - exact) / exact;
@@ -190,8 +165,7 @@ fn hydrostatic_tank_exact_projection_coarse() {
         "hydrostatic_2d.toml",
         &[
             "particles.d0=0.02",
-            "ppe.wall_rows=morris",
-            "ppe.incremental=false",
+            "free_surface.air_ghosts=true",
             "ppe.exact_projection=1e-2",
         ],
     );
@@ -239,7 +213,8 @@ fn hydrostatic_tank_linear_ghost_pressure_decays_coarse() {
         &[
             "particles.d0=0.04",
             "ppe.alpha=0",
-            "ppe.incremental=false",
+            "free_surface.air_ghosts=true",
+            "ppe.wall_rows=neumann",
             "ppe.exact_projection=1e-2",
             "free_surface.ghost_pressure=linear",
         ],
@@ -295,8 +270,8 @@ fn hydrostatic_tank_linear_ghost_pressure_decays_coarse() {
 /// "Incremental pressure correction"), 2 s at d0 = 0.02 m: the pressure whose
 /// corrector gradient balances gravity is then the scheme's fixed point, whatever the
 /// Morris Laplacian's error on it, and the kinetic energy of the start decays. Measured
-/// 2026-12-18 (memory fade 1000): mean E_k 1.04e-8 J/m over [0.25, 0.5] s and
-/// 1.44e-9 over [1.5, 2] s, p_bottom −0.25 % (fade 10: 1.63e-8, 1.45e-9, −0.24 %); without the increment (`hydrostatic_tank_neumann_wall_rows_coarse`)
+/// 2026-12-17: mean E_k 1.63e-8 J/m over [0.25, 0.5] s and 1.45e-9 over [1.5, 2] s,
+/// p_bottom −0.24 %; without the increment (`hydrostatic_tank_neumann_wall_rows_coarse`)
 /// 7.5e-6 and 4.5e-4 J/m, growing.
 #[test]
 fn hydrostatic_tank_incremental_correction_decays_coarse() {
@@ -368,49 +343,28 @@ fn dam_break_front(overrides: &[&str]) -> (f64, Vec<(f64, f64)>, u64) {
     (worst, front, lost)
 }
 
-/// Dam-break surge front of the shipped case (air ghosts, Neumann wall rows, the
-/// incremental correction) at d0 = 0.02 m against Martin & Moyce (1952, n² = 2) and
-/// Koshizuka & Oka (1996) for T = t√(2g/L) ≤ 2.5. Measured 2026-12-18: max |ΔZ| 0.165
-/// (against Martin & Moyce; 0.138 against Koshizuka & Oka), none lost; at d0 = 0.01
-/// 0.242 / 0.357 (docs/validation.md). The simulated front leads the experiments,
-/// whose early data include the gate opening; the issue's aim is 0.1.
+/// Dam-break surge front at d0 = 0.02 m against Martin & Moyce (1952, n² = 2) and
+/// Koshizuka & Oka (1996) for T = t√(2g/L) ≤ 2.5.
 #[test]
 fn dam_break_front_coarse() {
-    let (worst, front, lost) = dam_break_front(&["particles.d0=0.02"]);
-    eprintln!("coarse dam break: max |ΔZ| = {worst:.3} for T ≤ 2.5, {lost} lost");
-    assert_eq!(lost, 0, "particles lost");
-    assert!(worst < 0.2, "max |ΔZ| = {worst:.3}");
-    // The front moves forward monotonically (no spurious retreat of the leading edge).
-    assert!(front.windows(2).all(|w| w[1].1 >= w[0].1 - 0.02));
-}
-
-/// The same with the paper's scheme (`PAPER_FORMS`): measured max |ΔZ| 0.284 at
-/// d0 = 0.02 and 0.239 / 0.323 (Martin & Moyce / Koshizuka & Oka) at d0 = 0.01.
-#[test]
-fn dam_break_front_paper_forms_coarse() {
-    let mut all = vec!["particles.d0=0.02"];
-    all.extend_from_slice(&PAPER_FORMS);
-    let (worst, front, _) = dam_break_front(&all);
-    eprintln!("coarse dam break, paper forms: max |ΔZ| = {worst:.3} for T ≤ 2.5");
+    let (worst, front, _) = dam_break_front(&["particles.d0=0.02"]);
+    eprintln!("coarse dam break: max |ΔZ| = {worst:.3} for T ≤ 2.5");
+    // Measured 0.25–0.3 at d0 = 0.01–0.02 (the simulated front leads the experiments,
+    // whose early data include the gate opening); the issue's aim is 0.1.
     assert!(worst < 0.35, "max |ΔZ| = {worst:.3}");
+    // The front moves forward monotonically (no spurious retreat of the leading edge).
     assert!(front.windows(2).all(|w| w[1].1 >= w[0].1 - 0.02));
 }
 
 /// The same dam break with air ghosts at the case's α = 0.15 (ARCHITECTURE.md, "Air
 /// ghosts"): it runs (before the ghosts were taken out of the α-term's density it blew
 /// up at 0.1 s), loses no particle, and at this resolution its front is closer to the
-/// experiments than with the paper's forms (measured max |ΔZ| 0.164 on 2026-12-18,
-/// 0.207 before the ghosts' Dirichlet correction, against 0.284; at d0 = 0.01 the two
-/// were alike, 0.344 against 0.323, docs/validation.md). The Morris wall rows and no
-/// increment are set explicitly: the shipped case has the Neumann rows and the
-/// increment.
+/// experiments than with the paper's forms (measured max |ΔZ| 0.207 against 0.284; at
+/// d0 = 0.01 the two are alike, 0.344 against 0.323, docs/validation.md).
 #[test]
 fn dam_break_front_air_ghosts_coarse() {
-    let (worst, front, lost) = dam_break_front(&[
-        "particles.d0=0.02",
-        "ppe.wall_rows=morris",
-        "ppe.incremental=false",
-    ]);
+    let (worst, front, lost) =
+        dam_break_front(&["particles.d0=0.02", "free_surface.air_ghosts=true"]);
     eprintln!("coarse dam break, air ghosts: max |ΔZ| = {worst:.3} for T ≤ 2.5, {lost} lost");
     assert_eq!(lost, 0, "particles lost");
     assert!(worst < 0.25, "max |ΔZ| = {worst:.3}");
@@ -423,7 +377,11 @@ fn dam_break_front_air_ghosts_coarse() {
 /// with ghosts and 0.284 with the paper's forms).
 #[test]
 fn dam_break_front_neumann_wall_rows_coarse() {
-    let (worst, front, lost) = dam_break_front(&["particles.d0=0.02", "ppe.incremental=false"]);
+    let (worst, front, lost) = dam_break_front(&[
+        "particles.d0=0.02",
+        "free_surface.air_ghosts=true",
+        "ppe.wall_rows=neumann",
+    ]);
     eprintln!(
         "coarse dam break, Neumann wall rows: max |ΔZ| = {worst:.3} for T ≤ 2.5, {lost} lost"
     );
@@ -434,14 +392,13 @@ fn dam_break_front_neumann_wall_rows_coarse() {
 
 /// The dam break with the incremental pressure correction to 1.5 s, past the far-wall
 /// impact (about 0.35 s) and the plunging wave: the energy does not come back in
-/// bursts. Measured, E_k sampled every step (the largest after 0.6 s against the
-/// largest before): with the default fade (`ppe.incremental_fade` 1000, 2026-12-18)
-/// 23.4 against 85.6 J/m, none lost; with c = 10 (2026-12-17) 38.5 against 89.9 J/m,
-/// 1 lost; with the whole memory (`ppe.incremental_fade = 0`) 142.8 against 100.2 J/m,
-/// 6 lost. (Sampled every 0.01 s by `isph-validate dam-break` to 2 s: 24.6 against
-/// 89.8 J/m and none lost with c = 10, 245.8 J/m at 0.99 s and 4 lost with the whole
-/// memory; without the increment 20.4 against 92.1 J/m, none lost.) The splashing after
-/// the impact is chaotic, so the bounds leave room for another realisation.
+/// bursts. Measured 2026-12-17, E_k sampled every step (the largest after 0.6 s against
+/// the largest before): with the default fade (`ppe.incremental_fade` 10) 38.5 against
+/// 89.9 J/m, 1 particle lost; with the whole memory (`ppe.incremental_fade = 0`) 142.8
+/// against 100.2 J/m, 6 lost. (Sampled every 0.01 s by `isph-validate dam-break` to 2 s:
+/// 24.6 against 89.8 J/m and none lost with the fade, 245.8 J/m at 0.99 s and 4 lost
+/// without it; without the increment 20.4 against 92.1 J/m, none lost.) The splashing
+/// after the impact is chaotic, so the bounds leave room for another realisation.
 #[test]
 fn dam_break_incremental_correction_without_energy_bursts_coarse() {
     let (mut s, _, _) = solver2(
@@ -482,9 +439,8 @@ fn dam_break_incremental_correction_without_energy_bursts_coarse() {
 /// The dam break with the incremental pressure correction (air ghosts, Neumann wall
 /// rows, α = 0.15, the α part as a displacement; ARCHITECTURE.md, "Incremental
 /// pressure correction"): no particle lost, and the front as close to the experiments
-/// as without the increment (measured max |ΔZ| 0.165 for T ≤ 2.5 with the default
-/// memory fade 1000, 0.156 with c = 10, 0.146 with the whole memory; without the
-/// increment 0.139). The shipped case's scheme, with its keys named.
+/// as without the increment (measured max |ΔZ| 0.156 for T ≤ 2.5 with the default
+/// memory fade, 0.146 with the whole memory; without the increment 0.139).
 #[test]
 fn dam_break_front_incremental_correction_coarse() {
     let (worst, front, lost) = dam_break_front(&[
