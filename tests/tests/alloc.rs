@@ -71,6 +71,15 @@ fn solver_steps_allocate_nothing_after_warm_up() {
             "dam_break_2d.toml",
             &["particles.d0=0.02", "ppe.preconditioner=\"amg\""][..],
         ),
+        (
+            "dam_break_2d.toml",
+            &[
+                "particles.d0=0.02",
+                "free_surface.air_ghosts=true",
+                "ppe.wall_rows=\"neumann\"",
+                "ppe.incremental=true",
+            ][..],
+        ),
     ] {
         for threads in [1, 2] {
             let n = allocations_in_steps(case, sets, 50, 50, threads);

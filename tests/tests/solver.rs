@@ -4,8 +4,8 @@ use isph_core::{Solver, SolverError};
 use isph_tests::{case, solver2};
 
 /// The first PPE solves (30 steps) of a still tank give the hydrostatic pressure ρ g (H − y) at
-/// the bottom probe, within 2 %. (The long-time hydrostatic check of the issue is not
-/// met yet: see ARCHITECTURE.md, "Known problems".)
+/// the bottom probe, within 2 %. (The issue's long-time checks are
+/// `hydrostatic_tank_two_seconds_coarse` in validation.rs.)
 #[test]
 fn hydrostatic_pressure_from_the_ppe() {
     let (mut solver, probes, mut v) = solver2("hydrostatic_2d.toml", &[]);
@@ -52,6 +52,19 @@ fn deterministic_across_thread_counts_with_air_ghosts() {
         "particles.d0=0.02",
         "time.dt=2e-4",
         "free_surface.air_ghosts=true",
+    ]);
+}
+
+/// The same with the incremental correction and its Neumann wall rows (the memory
+/// fade's mean strain rate is summed in particle order).
+#[test]
+fn deterministic_across_thread_counts_with_incremental_correction() {
+    deterministic_with(&[
+        "particles.d0=0.02",
+        "time.dt=2e-4",
+        "free_surface.air_ghosts=true",
+        "ppe.wall_rows=\"neumann\"",
+        "ppe.incremental=true",
     ]);
 }
 

@@ -2,16 +2,16 @@
 //! runs and plots are in docs/validation.md (`isph-validate`).
 
 use isph_core::Kind;
-use isph_tests::{repo, solver2};
+use isph_tests::{repo, solver2, NOT_INCREMENTAL, PAPER_FORMS};
 
-/// Still tank at d0 = 0.02 m for 2 s: p_bottom averaged over t ∈ [1.5, 2] s within 2 % of
-/// ρ g (H − y), and no particle leaves the tank. The kinetic energy is printed but not
-/// asserted: with the paper's gradient forms a noise mode grows from about 0.6 s
-/// (ARCHITECTURE.md, "Known problems"); `hydrostatic_tank_air_ghosts_coarse` below
-/// bounds it with air ghosts.
-#[test]
-fn hydrostatic_tank_two_seconds_coarse() {
-    let (mut s, probes, mut v) = solver2("hydrostatic_2d.toml", &["particles.d0=0.02"]);
+/// Still tank at d0 = 0.02 m for 2 s with `overrides`: checks every 50 steps that no
+/// fluid particle leaves the tank, and returns the error of p_bottom averaged over
+/// t ∈ [1.5, 2] s against ρ g (H − y) and the mean kinetic energy (J/m) over
+/// [0.1, 0.5] s and over [1.5, 2] s.
+fn still_tank_in_the_tank(overrides: &[&str]) -> (f64, f64, f64) {
+    let mut all = vec!["particles.d0=0.02"];
+    all.extend_from_slice(overrides);
+    let (mut s, probes, mut v) = solver2("hydrostatic_2d.toml", &all);
     let m = 1000.0 * 0.02 * 0.02;
     let (mut p_acc, mut n_p) = (0.0, 0);
     let (mut ke_early, mut n_early, mut ke_late, mut n_late) = (0.0, 0, 0.0, 0);
@@ -56,15 +56,41 @@ fn hydrostatic_tank_two_seconds_coarse() {
     let err = (p - exact) / exact;
     let (ke_early, ke_late) = (ke_early / n_early as f64, ke_late / n_late as f64);
     eprintln!(
-        "coarse still tank: p_bottom {p:.1} Pa vs {exact:.1} ({:+.2} %), E_k {ke_early:.3e} → {ke_late:.3e} J/m",
+        "coarse still tank {overrides:?}: p_bottom {p:.1} Pa vs {exact:.1} ({:+.2} %), E_k {ke_early:.3e} → {ke_late:.3e} J/m",
         100.0 * err
     );
+    (err, ke_early, ke_late)
+}
+
+/// The shipped still tank (cases/hydrostatic_2d.toml: air ghosts, Neumann wall rows,
+/// the incremental correction with its default memory fade) at d0 = 0.02 m for 2 s,
+/// the issue's three checks: p_bottom averaged over t ∈ [1.5, 2] s within 2 % of
+/// ρ g (H − y), no particle leaves the tank, and the kinetic energy decays. Measured
+/// 2026-12-18: p_bottom −0.25 %, mean E_k 1.88e-8 J/m over [0.1, 0.5] s and 1.44e-9 over
+/// [1.5, 2] s.
+#[test]
+fn hydrostatic_tank_two_seconds_coarse() {
+    let (err, ke_early, ke_late) = still_tank_in_the_tank(&[]);
+    assert!(err.abs() < 0.02, "p_bottom error {:.2} %", 100.0 * err);
     assert!(
-        err.abs() < 0.02,
-        "p_bottom {p:.1} vs {exact:.1} ({:.2} %)",
-        100.0 * err
+        ke_late < 0.3 * ke_early,
+        "the kinetic energy does not decay: {ke_early:.3e} J/m over [0.1, 0.5] s, {ke_late:.3e} over [1.5, 2] s"
     );
-    assert!(ke_late.is_finite());
+}
+
+/// The same still tank with the paper's scheme (`PAPER_FORMS`): p_bottom within 2 %
+/// and no particle leaves, but the kinetic energy grows: a noise mode of the paper's
+/// gradient forms grows from about 0.6 s (ARCHITECTURE.md, "Known problems"). Measured:
+/// p_bottom +0.74 %, E_k 3.9e-3 → 0.82 J/m. The growth is asserted, so that this test
+/// says when it stops.
+#[test]
+fn hydrostatic_tank_paper_forms_coarse() {
+    let (err, ke_early, ke_late) = still_tank_in_the_tank(&PAPER_FORMS);
+    assert!(err.abs() < 0.02, "p_bottom error {:.2} %", 100.0 * err);
+    assert!(
+        ke_late > ke_early,
+        "the paper forms' energy no longer grows: {ke_early:.3e} → {ke_late:.3e} J/m"
+    );
 }
 
 /// Runs the still tank (cases/hydrostatic_2d.toml at d0 = 0.02 m) with `overrides` to
@@ -117,7 +143,7 @@ fn still_tank(overrides: &[&str]) -> (f64, f64, f64, u64) {
 /// −0.42 % before the ghosts' Dirichlet correction).
 #[test]
 fn hydrostatic_tank_air_ghosts_coarse() {
-    let (p, _, ke, lost) = still_tank(&["free_surface.air_ghosts=true"]);
+    let (p, _, ke, lost) = still_tank(&["ppe.wall_rows=morris", "ppe.incremental=false"]);
     assert_eq!(lost, 0, "particles lost");
     let exact = 1000.0 * 9.81 * (0.4 - 0.005);
     let err = (p - exact) / exact;
@@ -137,8 +163,7 @@ fn hydrostatic_tank_air_ghosts_coarse() {
 /// 8.0e-4 J/m (7.2e-4 before the contact-line normal fix, ARCHITECTURE.md).
 #[test]
 fn hydrostatic_tank_neumann_wall_rows_coarse() {
-    let (p, ke_early, ke, lost) =
-        still_tank(&["free_surface.air_ghosts=true", "ppe.wall_rows=neumann"]);
+    let (p, ke_early, ke, lost) = still_tank(&NOT_INCREMENTAL);
     assert_eq!(lost, 0, "particles lost");
     let exact = 1000.0 * 9.81 * (0.4 - 0.005);
     let err = (p - exact) / exact;
@@ -165,7 +190,8 @@ fn hydrostatic_tank_exact_projection_coarse() {
         "hydrostatic_2d.toml",
         &[
             "particles.d0=0.02",
-            "free_surface.air_ghosts=true",
+            "ppe.wall_rows=morris",
+            "ppe.incremental=false",
             "ppe.exact_projection=1e-2",
         ],
     );
@@ -213,8 +239,7 @@ fn hydrostatic_tank_linear_ghost_pressure_decays_coarse() {
         &[
             "particles.d0=0.04",
             "ppe.alpha=0",
-            "free_surface.air_ghosts=true",
-            "ppe.wall_rows=neumann",
+            "ppe.incremental=false",
             "ppe.exact_projection=1e-2",
             "free_surface.ghost_pressure=linear",
         ],
@@ -270,8 +295,8 @@ fn hydrostatic_tank_linear_ghost_pressure_decays_coarse() {
 /// "Incremental pressure correction"), 2 s at d0 = 0.02 m: the pressure whose
 /// corrector gradient balances gravity is then the scheme's fixed point, whatever the
 /// Morris Laplacian's error on it, and the kinetic energy of the start decays. Measured
-/// 2026-12-17: mean E_k 1.63e-8 J/m over [0.25, 0.5] s and 1.45e-9 over [1.5, 2] s,
-/// p_bottom −0.24 %; without the increment (`hydrostatic_tank_neumann_wall_rows_coarse`)
+/// 2026-12-18 (memory fade 1000): mean E_k 1.04e-8 J/m over [0.25, 0.5] s and
+/// 1.44e-9 over [1.5, 2] s, p_bottom −0.25 % (fade 10: 1.63e-8, 1.45e-9, −0.24 %); without the increment (`hydrostatic_tank_neumann_wall_rows_coarse`)
 /// 7.5e-6 and 4.5e-4 J/m, growing.
 #[test]
 fn hydrostatic_tank_incremental_correction_decays_coarse() {
@@ -392,13 +417,14 @@ fn dam_break_front_neumann_wall_rows_coarse() {
 
 /// The dam break with the incremental pressure correction to 1.5 s, past the far-wall
 /// impact (about 0.35 s) and the plunging wave: the energy does not come back in
-/// bursts. Measured 2026-12-17, E_k sampled every step (the largest after 0.6 s against
-/// the largest before): with the default fade (`ppe.incremental_fade` 10) 38.5 against
-/// 89.9 J/m, 1 particle lost; with the whole memory (`ppe.incremental_fade = 0`) 142.8
-/// against 100.2 J/m, 6 lost. (Sampled every 0.01 s by `isph-validate dam-break` to 2 s:
-/// 24.6 against 89.8 J/m and none lost with the fade, 245.8 J/m at 0.99 s and 4 lost
-/// without it; without the increment 20.4 against 92.1 J/m, none lost.) The splashing
-/// after the impact is chaotic, so the bounds leave room for another realisation.
+/// bursts. Measured, E_k sampled every step (the largest after 0.6 s against the
+/// largest before): with the default fade (`ppe.incremental_fade` 1000, 2026-12-18)
+/// 23.4 against 85.6 J/m, none lost; with c = 10 (2026-12-17) 38.5 against 89.9 J/m,
+/// 1 lost; with the whole memory (`ppe.incremental_fade = 0`) 142.8 against 100.2 J/m,
+/// 6 lost. (Sampled every 0.01 s by `isph-validate dam-break` to 2 s: 24.6 against
+/// 89.8 J/m and none lost with c = 10, 245.8 J/m at 0.99 s and 4 lost with the whole
+/// memory; without the increment 20.4 against 92.1 J/m, none lost.) The splashing after
+/// the impact is chaotic, so the bounds leave room for another realisation.
 #[test]
 fn dam_break_incremental_correction_without_energy_bursts_coarse() {
     let (mut s, _, _) = solver2(
@@ -439,8 +465,9 @@ fn dam_break_incremental_correction_without_energy_bursts_coarse() {
 /// The dam break with the incremental pressure correction (air ghosts, Neumann wall
 /// rows, α = 0.15, the α part as a displacement; ARCHITECTURE.md, "Incremental
 /// pressure correction"): no particle lost, and the front as close to the experiments
-/// as without the increment (measured max |ΔZ| 0.156 for T ≤ 2.5 with the default
-/// memory fade, 0.146 with the whole memory; without the increment 0.139).
+/// as without the increment (measured max |ΔZ| 0.165 for T ≤ 2.5 with the default
+/// memory fade 1000, 0.156 with c = 10, 0.146 with the whole memory; without the
+/// increment 0.139). The still tank's scheme (`STILL_WATER`), with its keys named.
 #[test]
 fn dam_break_front_incremental_correction_coarse() {
     let (worst, front, lost) = dam_break_front(&[

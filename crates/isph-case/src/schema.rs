@@ -122,8 +122,8 @@ pub struct Ppe {
     /// With `incremental`: the fade c of the pressure memory (dimensionless, ≥ 0).
     /// Each step the last pressure is scaled by exp(−c Δt S̄), S̄ the fluid's mean
     /// strain rate (1/s): still water keeps its whole memory, a violent flow forgets
-    /// it over 1/(c S̄). Absent: 10 (`DEFAULT_INCREMENTAL_FADE`); 0 keeps the whole
-    /// memory.
+    /// it over 1/(c S̄): the memory is forgotten over a strain of about 1/c. Absent:
+    /// 1000 (`DEFAULT_INCREMENTAL_FADE`); 0 keeps the whole memory.
     #[serde(default)]
     pub incremental_fade: Option<f64>,
     /// How the dummy wall particles' rows enter the Morris Laplacian: `"morris"` (the
@@ -559,10 +559,12 @@ impl Default for Output {
 }
 
 /// The incremental correction's memory fade when `ppe.incremental_fade` is absent
-/// (dimensionless). Measured on the coarse dam break: 10 and 50 both remove the energy
-/// bursts after the far-wall impact, and the still tank's decay is the same as with 0
-/// (ARCHITECTURE.md, "Incremental pressure correction").
-pub const DEFAULT_INCREMENTAL_FADE: f64 = 10.0;
+/// (dimensionless): the memory is forgotten over a strain of about 1/c = 0.1 %.
+/// Measured (ARCHITECTURE.md, "Incremental pressure correction"): at d0 = 0.01 the
+/// still tank's energy decays as with the whole memory, and the dam break keeps its
+/// front, its volume and all its particles to 4.5 s; 10 removed the energy bursts
+/// but let the settled water stay a froth 10 % below its depth.
+pub const DEFAULT_INCREMENTAL_FADE: f64 = 1000.0;
 
 fn default_rho0() -> f64 {
     1000.0

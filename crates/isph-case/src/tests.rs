@@ -213,9 +213,40 @@ fn plugin_or_insert_finds_the_case_entry_or_appends_one() {
     assert!(matches!(&c.case.plugins[..], [PluginSpec::Iceoryx2(s)] if s.lockstep));
 }
 
+/// Overrides that give the paper's scheme on the shipped 2D case (no air ghosts, the
+/// Morris wall rows, the non-incremental projection), then `extra`.
+fn paper(extra: &[String]) -> Vec<String> {
+    let mut o: Vec<String> = [
+        "free_surface.air_ghosts=false",
+        "ppe.wall_rows=morris",
+        "ppe.incremental=false",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    o.extend_from_slice(extra);
+    o
+}
+
+/// The still tank ships the still-water projection, the dam break the paper's
+/// (ARCHITECTURE.md, "Which scheme a case uses").
+#[test]
+fn the_still_tank_ships_the_incremental_correction_and_the_dam_break_the_papers_projection() {
+    let c = load_str(HYDRO, &[]).unwrap();
+    assert!(c.ppe.incremental && c.free_surface.air_ghosts == Some(true));
+    let p = c.build::<2>().unwrap().params;
+    assert_eq!(p.wall_rows, isph_core::WallRows::Neumann);
+    assert_eq!(p.incremental_fade, crate::schema::DEFAULT_INCREMENTAL_FADE);
+    let dam = include_str!("../../../cases/dam_break_2d.toml");
+    let c = load_str(dam, &[]).unwrap();
+    assert!(!c.ppe.incremental && c.free_surface.air_ghosts != Some(true));
+    let p = c.build::<2>().unwrap().params;
+    assert_eq!(p.wall_rows, isph_core::WallRows::Morris);
+}
+
 #[test]
 fn exact_projection_needs_the_air_ghosts_and_a_positive_weight() {
-    let e = load_str(HYDRO, &["ppe.exact_projection=1e-2".into()])
+    let e = load_str(HYDRO, &paper(&["ppe.exact_projection=1e-2".into()]))
         .unwrap_err()
         .to_string();
     assert!(
@@ -223,17 +254,20 @@ fn exact_projection_needs_the_air_ghosts_and_a_positive_weight() {
         "{e}"
     );
     let ghosts = "free_surface.air_ghosts=true".to_string();
-    let e = load_str(HYDRO, &[ghosts.clone(), "ppe.exact_projection=0".into()])
-        .unwrap_err()
-        .to_string();
+    let e = load_str(
+        HYDRO,
+        &paper(&[ghosts.clone(), "ppe.exact_projection=0".into()]),
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("ppe.exact_projection"), "{e}");
-    let c = load_str(HYDRO, &[ghosts, "ppe.exact_projection=1e-2".into()]).unwrap();
+    let c = load_str(HYDRO, &paper(&[ghosts, "ppe.exact_projection=1e-2".into()])).unwrap();
     assert_eq!(c.ppe.exact_projection, Some(1e-2));
 }
 
 #[test]
 fn incremental_correction_needs_the_air_ghosts_and_no_exact_projection() {
-    let e = load_str(HYDRO, &["ppe.incremental=true".into()])
+    let e = load_str(HYDRO, &paper(&["ppe.incremental=true".into()]))
         .unwrap_err()
         .to_string();
     assert!(
@@ -256,12 +290,12 @@ fn incremental_correction_needs_the_air_ghosts_and_no_exact_projection() {
         e.contains("ppe.incremental") && e.contains("exact_projection"),
         "{e}"
     );
-    let c = load_str(HYDRO, &[ghosts.clone(), inc.clone()]).unwrap();
+    let c = load_str(HYDRO, &paper(&[ghosts.clone(), inc.clone()])).unwrap();
     assert!(c.ppe.incremental);
     assert_eq!(c.ppe.incremental_fade, None);
-    assert!(!load_str(HYDRO, &[]).unwrap().ppe.incremental);
+    assert!(!load_str(HYDRO, &paper(&[])).unwrap().ppe.incremental);
     // The memory fade: only with the increment, finite and non-negative.
-    let e = load_str(HYDRO, &["ppe.incremental_fade=10".into()])
+    let e = load_str(HYDRO, &paper(&["ppe.incremental_fade=10".into()]))
         .unwrap_err()
         .to_string();
     assert!(
@@ -282,15 +316,22 @@ fn incremental_correction_needs_the_air_ghosts_and_no_exact_projection() {
         e.contains("ppe.incremental_fade") && e.contains("non-negative"),
         "{e}"
     );
-    let c = load_str(HYDRO, &[ghosts, inc, "ppe.incremental_fade=0".into()]).unwrap();
+    let c = load_str(
+        HYDRO,
+        &paper(&[ghosts, inc, "ppe.incremental_fade=0".into()]),
+    )
+    .unwrap();
     assert_eq!(c.ppe.incremental_fade, Some(0.0));
 }
 
 #[test]
 fn linear_ghost_pressure_needs_the_air_ghosts() {
-    let e = load_str(HYDRO, &["free_surface.ghost_pressure=linear".into()])
-        .unwrap_err()
-        .to_string();
+    let e = load_str(
+        HYDRO,
+        &paper(&["free_surface.ghost_pressure=linear".into()]),
+    )
+    .unwrap_err()
+    .to_string();
     assert!(
         e.contains("free_surface.ghost_pressure") && e.contains("air_ghosts"),
         "{e}"
@@ -308,7 +349,7 @@ fn linear_ghost_pressure_needs_the_air_ghosts() {
         isph_core::GhostPressure::Linear
     );
     assert_eq!(
-        load_str(HYDRO, &[])
+        load_str(HYDRO, &paper(&[]))
             .unwrap()
             .build::<2>()
             .unwrap()
@@ -320,17 +361,17 @@ fn linear_ghost_pressure_needs_the_air_ghosts() {
 
 #[test]
 fn wall_rows_are_chosen_by_name() {
-    let c = load_str(HYDRO, &[]).unwrap();
+    let c = load_str(HYDRO, &paper(&[])).unwrap();
     assert_eq!(
         c.build::<2>().unwrap().params.wall_rows,
         isph_core::WallRows::Morris
     );
-    let c = load_str(HYDRO, &["ppe.wall_rows=neumann".into()]).unwrap();
+    let c = load_str(HYDRO, &paper(&["ppe.wall_rows=neumann".into()])).unwrap();
     assert_eq!(
         c.build::<2>().unwrap().params.wall_rows,
         isph_core::WallRows::Neumann
     );
-    let e = load_str(HYDRO, &["ppe.wall_rows=mirror".into()])
+    let e = load_str(HYDRO, &paper(&["ppe.wall_rows=mirror".into()]))
         .unwrap_err()
         .to_string();
     assert!(e.contains("mirror") || e.contains("unknown variant"), "{e}");

@@ -37,6 +37,7 @@ pub fn check<const D: usize>(case: &LoadedCase) -> Result<()> {
         case.ppe.tolerance,
         solver.reference_density()
     );
+    println!("projection      {}", projection(&setup.params));
     for p in &setup.probes {
         println!(
             "probe           {} ({}, {}){}",
@@ -50,4 +51,40 @@ pub fn check<const D: usize>(case: &LoadedCase) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// One line naming the projection scheme a case runs (ARCHITECTURE.md, "Which scheme a
+/// case uses"): the paper's, the still-water projection, or another mix of the
+/// extensions.
+fn projection<const D: usize>(p: &isph_core::Params<D>) -> String {
+    let neumann = p.wall_rows == isph_core::WallRows::Neumann;
+    if !p.air_ghosts && !neumann && !p.incremental && p.exact_projection.is_none() {
+        return "the paper's (non-incremental, Morris wall rows, no air ghosts)".into();
+    }
+    let mut parts = Vec::new();
+    if p.incremental {
+        parts.push(format!("incremental (memory fade {})", p.incremental_fade));
+    } else if let Some(eps) = p.exact_projection {
+        parts.push(format!("exact (epsilon {eps})"));
+    } else {
+        parts.push("non-incremental".to_string());
+    }
+    parts.push(format!(
+        "{} wall rows",
+        if neumann { "Neumann" } else { "Morris" }
+    ));
+    parts.push(
+        if p.air_ghosts {
+            "air ghosts"
+        } else {
+            "no air ghosts"
+        }
+        .to_string(),
+    );
+    let name = if p.incremental && neumann && p.air_ghosts {
+        "still-water: "
+    } else {
+        ""
+    };
+    format!("{name}{}", parts.join(", "))
 }

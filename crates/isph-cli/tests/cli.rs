@@ -116,6 +116,14 @@ fn check_prints_counts_and_memory() {
     let s = String::from_utf8_lossy(&o.stdout);
     assert!(s.contains("fluid particles 3200"), "{s}");
     assert!(s.contains("memory estimate"), "{s}");
+    assert!(
+        s.contains("projection      still-water: incremental (memory fade 1000)"),
+        "{s}"
+    );
+    let o = run(&["check", "cases/dam_break_2d.toml"]);
+    assert!(o.status.success());
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(s.contains("projection      the paper's"), "{s}");
 }
 
 #[test]

@@ -1718,10 +1718,12 @@ impl<const D: usize> Solver<D> {
             });
         }
         if !st.loads.is_empty() {
-            // The loads take the whole pressure, α part included, as the corrector
-            // applies it (the no-tension clamp with the air ghosts).
+            // The loads take the pressure as the corrector applies it to the velocity
+            // (the no-tension clamp with the air ghosts). With the increment that is
+            // the divergence part only: its α part moves the particles and leaves
+            // their momentum alone, so no wall takes its push.
             let closure = self.params.air_ghosts.then_some(&closure);
-            Self::body_loads(&self.params, nl, p, &sc.x, closure, &sc.nu_t, &mut st.loads);
+            Self::body_loads(&self.params, nl, p, pr, closure, &sc.nu_t, &mut st.loads);
         }
         let p = &mut st.particles;
         std::mem::swap(&mut p.vel, &mut sc.vel_new);
