@@ -32,9 +32,9 @@ pub fn solver2(
     (solver, s.probes, v)
 }
 
-/// Overrides that turn the still tank's extensions off and give the paper's
-/// scheme (Asai 2012; the dam break ships it): no air ghosts (its gradient forms), the Morris wall rows, the
-/// non-incremental projection.
+/// Overrides that turn the still tank's extensions off and give the paper's scheme
+/// (Asai 2012; the dam break ships it): no air ghosts (its gradient forms), the Morris
+/// wall rows, the non-incremental projection.
 pub const PAPER_FORMS: [&str; 3] = [
     "free_surface.air_ghosts=false",
     "ppe.wall_rows=morris",

@@ -59,10 +59,11 @@ fn momentum_residual(overrides: &[&str], t_end: f64) -> f64 {
 /// difference form in the bulk) or the air closure's net push (air ghosts). Measured to
 /// 0.6 s (past the far-wall impact at about 0.35 s): the paper's scheme 0.058, the air
 /// ghosts with Neumann wall rows 0.243, the still-water projection (the same with the
-/// incremental correction, `STILL_WATER`) 0.338 (0.820 while the loads still took its α part, which moves the
-/// particles and leaves their momentum alone). Before the loads took the ghost path's no-tension clamp, the
-/// unclamped dummy pressures gave loads the fluid never felt (ghosts and Neumann rows:
-/// mean |F| 9 049 N/m against 744, R up to 4.3e5 N/m), and Σ|R|/Σ|F| was 1.07.
+/// incremental correction, `STILL_WATER`) 0.338 (0.820 while the loads still took its
+/// α part, which moves the particles and leaves their momentum alone). Before the loads
+/// took the ghost path's no-tension clamp, the unclamped dummy pressures gave loads the
+/// fluid never felt (ghosts and Neumann rows: mean |F| 9 049 N/m against 744, R up to
+/// 4.3e5 N/m), and Σ|R|/Σ|F| was 1.07.
 #[test]
 fn wall_loads_balance_the_fluid_momentum_coarse() {
     let paper = momentum_residual(&PAPER_FORMS, 0.6);
