@@ -2,7 +2,7 @@
 //! runs and plots are in docs/validation.md (`isph-validate`).
 
 use isph_core::Kind;
-use isph_tests::{repo, solver2, NOT_INCREMENTAL, PAPER_FORMS};
+use isph_tests::{repo, solver2, NOT_INCREMENTAL, PAPER_FORMS, STILL_WATER};
 
 /// Still tank at d0 = 0.02 m for 2 s with `overrides`: checks every 50 steps that no
 /// fluid particle leaves the tank, and returns the error of p_bottom averaged over
@@ -383,23 +383,26 @@ fn dam_break_front_coarse() {
 
 /// The same dam break with air ghosts at the case's α = 0.15 (ARCHITECTURE.md, "Air
 /// ghosts"): it runs (before the ghosts were taken out of the α-term's density it blew
-/// up at 0.1 s), loses no particle, and at this resolution its front is closer to the
-/// experiments than with the paper's forms (measured max |ΔZ| 0.207 against 0.284; at
-/// d0 = 0.01 the two are alike, 0.344 against 0.323, docs/validation.md).
+/// up at 0.1 s) and loses no particle. Measured max |ΔZ| 0.304 (paper's forms 0.284).
+/// Until the ghosts stopped coupling to the dry floor and wall ahead of the jet
+/// (`AirGhosts::across_surface`, 2026-12-20) it was 0.207: that coupling braked the
+/// jet. The faster front is as close to the experiments with their gate-opening shift
+/// (+0.175 in T): 0.151 for the still-water projection against the paper's 0.148
+/// (docs/research/2026-12-20-ghosts-across-the-gap.md).
 #[test]
 fn dam_break_front_air_ghosts_coarse() {
     let (worst, front, lost) =
         dam_break_front(&["particles.d0=0.02", "free_surface.air_ghosts=true"]);
     eprintln!("coarse dam break, air ghosts: max |ΔZ| = {worst:.3} for T ≤ 2.5, {lost} lost");
     assert_eq!(lost, 0, "particles lost");
-    assert!(worst < 0.25, "max |ΔZ| = {worst:.3}");
+    assert!(worst < 0.35, "max |ΔZ| = {worst:.3}");
     assert!(front.windows(2).all(|w| w[1].1 >= w[0].1 - 0.02));
 }
 
 /// The dam break with air ghosts and the Neumann wall rows (`ppe.wall_rows =
-/// "neumann"`, α = 0.15): no particle lost, and the front closer to the experiments
-/// than with the paper's wall rows (measured max |ΔZ| 0.139 for T ≤ 2.5 against 0.207
-/// with ghosts and 0.284 with the paper's forms).
+/// "neumann"`, α = 0.15): no particle lost. Measured max |ΔZ| 0.312 for T ≤ 2.5
+/// (0.139 before the ghosts stopped braking the jet through the dry floor ahead of it,
+/// `dam_break_front_air_ghosts_coarse`; the paper's forms 0.284).
 #[test]
 fn dam_break_front_neumann_wall_rows_coarse() {
     let (worst, front, lost) = dam_break_front(&[
@@ -411,7 +414,7 @@ fn dam_break_front_neumann_wall_rows_coarse() {
         "coarse dam break, Neumann wall rows: max |ΔZ| = {worst:.3} for T ≤ 2.5, {lost} lost"
     );
     assert_eq!(lost, 0, "particles lost");
-    assert!(worst < 0.18, "max |ΔZ| = {worst:.3}");
+    assert!(worst < 0.35, "max |ΔZ| = {worst:.3}");
     assert!(front.windows(2).all(|w| w[1].1 >= w[0].1 - 0.02));
 }
 
@@ -464,10 +467,11 @@ fn dam_break_incremental_correction_without_energy_bursts_coarse() {
 
 /// The dam break with the incremental pressure correction (air ghosts, Neumann wall
 /// rows, α = 0.15, the α part as a displacement; ARCHITECTURE.md, "Incremental
-/// pressure correction"): no particle lost, and the front as close to the experiments
-/// as without the increment (measured max |ΔZ| 0.165 for T ≤ 2.5 with the default
-/// memory fade 1000, 0.156 with c = 10, 0.146 with the whole memory; without the
-/// increment 0.139). The still tank's scheme (`STILL_WATER`), with its keys named.
+/// pressure correction"): no particle lost. Measured max |ΔZ| 0.338 for T ≤ 2.5
+/// (0.165 before the ghosts stopped braking the jet through the dry floor ahead of it,
+/// `dam_break_front_air_ghosts_coarse`; the paper's forms 0.284; with the experiments'
+/// gate-opening shift of +0.175 in T 0.151 against the paper's 0.148). The still
+/// tank's scheme (`STILL_WATER`), with its keys named.
 #[test]
 fn dam_break_front_incremental_correction_coarse() {
     let (worst, front, lost) = dam_break_front(&[
@@ -480,6 +484,56 @@ fn dam_break_front_incremental_correction_coarse() {
         "coarse dam break, incremental correction: max |ΔZ| = {worst:.3} for T ≤ 2.5, {lost} lost"
     );
     assert_eq!(lost, 0, "particles lost");
-    assert!(worst < 0.18, "max |ΔZ| = {worst:.3}");
+    assert!(worst < 0.37, "max |ΔZ| = {worst:.3}");
     assert!(front.windows(2).all(|w| w[1].1 >= w[0].1 - 0.02));
+}
+
+/// The dam break with the still-water projection (`STILL_WATER`, d0 = 0.01 m): the far
+/// wall's corner reads the impact when the jet gets there, and its pressure after the
+/// impact is not suction. The air ghosts couple to a wall only on the water's side of
+/// the surface (`AirGhosts::across_surface`); when the ghosts in the air gap ahead of
+/// the jet carried its velocity into the far wall's dummy rows, the wall pushed the
+/// jet back 2–3 d0 before contact and p_corner read 0 from 0.30 to 0.67 s
+/// (docs/research/2026-12-20-ghosts-across-the-gap.md). Measured (2026-12-20, every
+/// step, to 0.5 s): the front reaches 0.79 m at 0.3029 s, the corner is wet (over
+/// 0.05 ρgH, H = 0.4 m the column height) at 0.3216 s, and the lowest 20 ms mean from
+/// 20 ms after that is +1.23 ρgH; none lost. The paper's scheme reads −0.55 ρgH over
+/// the same window.
+#[test]
+fn dam_break_corner_pressure_follows_the_front_still_water_projection() {
+    let (mut s, probes, mut v) = solver2("dam_break_2d.toml", &STILL_WATER);
+    let rgh = 1000.0 * 9.81 * 0.4;
+    let mut rows: Vec<(f64, f64, f64)> = vec![];
+    while s.time() < 0.5 {
+        s.step(f64::INFINITY).unwrap();
+        s.evaluate_probes(&probes, &mut v);
+        rows.push((s.time(), v[0], v[1] / rgh));
+    }
+    let t_front = rows
+        .iter()
+        .find(|r| r.1 >= 0.79)
+        .expect("front reaches 0.79 m")
+        .0;
+    let t_wet = rows
+        .iter()
+        .find(|r| r.2.abs() > 0.05)
+        .expect("corner gets wet")
+        .0;
+    // 20 ms running means (200 steps of 1e-4 s) from 20 ms after the impact.
+    let p: Vec<f64> = rows.iter().map(|r| r.2).collect();
+    let k = 200;
+    let first = rows.iter().position(|r| r.0 >= t_wet + 0.02).unwrap();
+    let lowest = (first..p.len() - k)
+        .map(|i| p[i..i + k].iter().sum::<f64>() / k as f64)
+        .fold(f64::INFINITY, f64::min);
+    eprintln!(
+        "dam break, still-water projection: front at 0.79 m {t_front:.4} s, corner wet {t_wet:.4} s, lowest 20 ms mean after {lowest:+.2} ρgH, {} lost",
+        s.state().n_lost
+    );
+    assert!(
+        t_wet - t_front < 0.03,
+        "the corner reads pressure {:.3} s after the front reached the wall",
+        t_wet - t_front
+    );
+    assert!(lowest > -0.1, "20 ms mean of p_corner {lowest:.2} ρgH");
 }

@@ -125,6 +125,31 @@ impl<const D: usize> AirGhosts<D> {
         self.pos.is_empty()
     }
 
+    /// Whether particle k lies across the free surface from ghost g's parent a: more
+    /// than d0/2 beyond a along its outward normal, n̂_a·(x_k − x_a) > d0/2 (the surface
+    /// lies d0/2 outside its particles). A ghost couples to a dummy wall particle only
+    /// on the water's side of the surface: a ghost in the air gap between a jet and the
+    /// wall ahead of it would carry the jet's velocity into the wall's PPE rows, and
+    /// the wall would push the jet back while it is still 2–3 d0 away
+    /// (docs/research/2026-12-20-ghosts-across-the-gap.md). Where the surface meets a
+    /// wall it runs along (the still tank's contact line) n̂_a is parallel to the wall
+    /// and the coupling stays, which holds the contact line's hydrostatic balance.
+    pub fn across_surface(
+        &self,
+        g: usize,
+        pos: &[SVector<f64, D>],
+        k: usize,
+        half_d0: f64,
+    ) -> bool {
+        match self.parent[g] {
+            u32::MAX => false,
+            a => {
+                let a = a as usize;
+                self.normal[a].dot(&(pos[k] - pos[a])) > half_d0
+            }
+        }
+    }
+
     /// Rebuild the ghosts for this step: the sites of the d0 lattice through `origin`
     /// that lie within the kernel support of a free-surface fluid particle, on the air
     /// side of it (n̂·(y − x_i) ≥ 0, n̂ = −Σ_j V_j ∇_iW_ij / |…|), inside the domain, and
@@ -352,5 +377,36 @@ impl<const D: usize> AirGhosts<D> {
                 *c += 1;
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector2;
+
+    /// A dummy beyond the surface of a ghost's parent (across the air gap ahead of a
+    /// jet) is across; one beside or below the parent (the wall the water runs along)
+    /// is not, nor is any particle for a ghost without a parent.
+    #[test]
+    fn a_wall_ahead_of_the_surface_is_across_and_one_beside_it_is_not() {
+        let d0 = 0.01;
+        // Particle 0 is a jet tip facing +x.
+        let mut air = AirGhosts::<2> {
+            parent: vec![0],
+            normal: vec![Vector2::new(1.0, 0.0); 4],
+            ..Default::default()
+        };
+        let pos = vec![
+            Vector2::new(0.0, 0.0),
+            Vector2::new(3.0 * d0, 0.0),
+            Vector2::new(0.0, -d0),
+            Vector2::new(0.4 * d0, -2.0 * d0),
+        ];
+        assert!(air.across_surface(0, &pos, 1, 0.5 * d0));
+        assert!(!air.across_surface(0, &pos, 2, 0.5 * d0));
+        assert!(!air.across_surface(0, &pos, 3, 0.5 * d0));
+        air.parent = vec![u32::MAX];
+        assert!(!air.across_surface(0, &pos, 1, 0.5 * d0));
     }
 }

@@ -978,7 +978,14 @@ impl<const D: usize> Solver<D> {
                         let g = g as usize;
                         let x = p.pos[i] - air.pos[g];
                         let r2 = x.norm_squared();
+                        // A dummy across the surface from the ghost's parent sees the
+                        // ghost move with the wall (no divergence), and its pressure is
+                        // left out of the ghost's share (`fill_ghost_grad`): G = −Dᵀ
+                        // holds (`AirGhosts::across_surface`).
+                        let wall_across =
+                            p.kind[i] == Kind::Wall && air.across_surface(g, &p.pos, i, half_d0);
                         let uj = match air.parent[g] {
+                            _ if wall_across => u_star[i],
                             u32::MAX => SVector::zeros(),
                             _ if closure.linear => u_star[i] * closure.ghost(&p.pos, i, g),
                             par => u_star[par as usize],
@@ -1520,6 +1527,11 @@ impl<const D: usize> Solver<D> {
             let mut s = SVector::<f64, D>::zeros();
             for &(k, f) in &air.g_pairs[air.g_start[g]..air.g_start[g + 1]] {
                 let k = k as usize;
+                // The adjoint of the dummy rows' ghost velocity (`assemble`): a dummy
+                // across the surface from the parent does not push it through the ghost.
+                if p.kind[k] == Kind::Wall && air.across_surface(g, &p.pos, k, closure.half_d0) {
+                    continue;
+                }
                 s += (v * pk(k) * f) * (air.pos[g] - p.pos[k]);
             }
             *gg = s;
@@ -1621,6 +1633,11 @@ impl<const D: usize> Solver<D> {
             for &(g, f) in &air.r_pairs[air.r_start[i]..air.r_start[i + 1]] {
                 let g = g as usize;
                 let vg = match air.parent[g] {
+                    _ if p.kind[i] == Kind::Wall
+                        && air.across_surface(g, &p.pos, i, closure.half_d0) =>
+                    {
+                        vi
+                    }
                     u32::MAX => SVector::zeros(),
                     _ if closure.linear => vi * closure.ghost(&p.pos, i, g),
                     par => gr[par as usize],
