@@ -59,6 +59,9 @@ pub struct GhostInput<'a, const D: usize> {
     pub kind: &'a [Kind],
     /// Free-surface flags of this step.
     pub free_surface: &'a [bool],
+    /// PPE unknowns of this step. A fluid particle that is not one (spray) neither
+    /// lays nor parents ghosts.
+    pub active: &'a [bool],
     /// This step's neighbour list.
     pub nl: &'a NeighbourList,
     /// The kernel.
@@ -165,7 +168,7 @@ impl<const D: usize> AirGhosts<D> {
         let n_sites = side.pow(D as u32);
         // Outward normal of a surface particle, or None.
         let normal = |i: usize| -> Option<SVector<f64, D>> {
-            if inp.kind[i] != Kind::Fluid || !inp.free_surface[i] {
+            if inp.kind[i] != Kind::Fluid || !inp.free_surface[i] || !inp.active[i] {
                 return None;
             }
             let mut gc = SVector::<f64, D>::zeros();
@@ -323,13 +326,13 @@ impl<const D: usize> AirGhosts<D> {
                 });
             }
         });
-        // Parent: the nearest fluid particle.
+        // Parent: the nearest fluid particle that is a PPE unknown (not spray).
         resize_slack(&mut self.parent, ng, 0);
         let (g_start, g_pairs) = (&self.g_start, &self.g_pairs);
         self.parent.par_iter_mut().enumerate().for_each(|(g, par)| {
             let mut best = (f64::INFINITY, u32::MAX);
             for &(j, _) in &g_pairs[g_start[g]..g_start[g + 1]] {
-                if inp.kind[j as usize] == Kind::Fluid {
+                if inp.kind[j as usize] == Kind::Fluid && inp.active[j as usize] {
                     let d = (gpos[g] - pos[j as usize]).norm_squared();
                     if d < best.0 {
                         best = (d, j);

@@ -210,6 +210,12 @@ impl<const D: usize> SurfaceClosure<'_, D> {
     }
 }
 
+/// With air ghosts, a free-surface fluid particle whose kernel-summed density is below
+/// this fraction of the lattice density is spray, at p = 0 (`densities_and_flags`):
+/// one particle alone has 0.18, two 0.29, three 0.39 (quintic spline, h = 1.3 d0); a
+/// corner of a water block 0.51 and a flat surface row 0.69–0.73.
+const SPRAY_DENSITY: f64 = 0.4;
+
 /// A stabilized-ISPH solver in `D` dimensions: parameters, state and scratch kept apart.
 #[derive(Debug, Clone)]
 pub struct Solver<const D: usize> {
@@ -657,7 +663,13 @@ impl<const D: usize> Solver<D> {
                 *fs = surface;
                 // With air ghosts the free surface is where the ghosts are: the surface
                 // fluid keeps its flag (it lays the ghosts) but is a PPE unknown.
-                *act = touched && (!surface || (ghosts && kind[i] == Kind::Fluid));
+                // Spray, a surface particle with at most two others in its support
+                // (ρ < SPRAY_DENSITY ρ_ref), is not a continuum but a drop in the air:
+                // p = 0, as the paper's free surface. As an unknown its row coupled to
+                // ghosts only, and the α-term's density deficit of a lone particle
+                // (82 %) drove it to −1e3 … −1e10 ρgH (ARCHITECTURE.md, "Air ghosts").
+                let spray = rho[i] < SPRAY_DENSITY * rref;
+                *act = touched && (!surface || (ghosts && kind[i] == Kind::Fluid && !spray));
                 *exc = !touched;
             });
         let n_unknowns = sc.active.iter().filter(|a| **a).count();
@@ -674,6 +686,7 @@ impl<const D: usize> Solver<D> {
             pos: &p.pos,
             kind: &p.kind,
             free_surface: &p.free_surface,
+            active: &sc.active,
             nl: &sc.nl,
             kernel: &self.kernel,
             d0: self.params.d0,
@@ -2085,6 +2098,43 @@ mod tests {
                 p.vel[k]
             );
         }
+    }
+
+    /// A drop 4.5 d0 over the water, beyond the kernel support of every particle but
+    /// within that of the surface's ghosts, is spray with the air ghosts: p = 0 and
+    /// free fall. As a PPE unknown its row coupled to the ghosts only and the α-term
+    /// relaxed its whole density deficit (82 %) into suction.
+    #[test]
+    fn spray_with_air_ghosts_is_air() {
+        let mut s = tank(0.0);
+        assert!(s.params.air_ghosts);
+        s.params.alpha = 0.15;
+        let p = &mut s.state.particles;
+        // The top row of the water is at y = 0.19 m (d0 = 0.02 m, 3h = 3.9 d0).
+        p.push(
+            SVector::<f64, 2>::new(0.2, 0.19 + 4.5 * 0.02),
+            Kind::Fluid,
+            NO_BODY,
+        );
+        let last = p.len() - 1;
+        p.rho_ref[last] = 1000.0;
+        let drop = p.id[last];
+        for _ in 0..3 {
+            s.step(f64::INFINITY).expect("step with spray");
+        }
+        let p = &s.state.particles;
+        let k = (0..p.len()).find(|&i| p.id[i] == drop).expect("drop kept");
+        assert!(
+            s.scratch.air.r_start[k + 1] > s.scratch.air.r_start[k],
+            "ghosts near the drop"
+        );
+        assert!(p.free_surface[k]);
+        assert_eq!(p.p[k], 0.0);
+        assert!(
+            (p.vel[k][1] + 9.81 * 3e-4).abs() < 1e-9 && p.vel[k][0] == 0.0,
+            "drop velocity {:?}",
+            p.vel[k]
+        );
     }
 
     /// One step from rest on the still lattice with air ghosts: with the paper's wall
