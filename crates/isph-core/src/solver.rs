@@ -192,6 +192,13 @@ impl<const D: usize> SurfaceClosure<'_, D> {
         self.factor(pos, i, &pos[j], self.air_owner[j] as usize)
     }
 
+    /// Whether wall particle k is across the free surface from ghost g's parent
+    /// (`AirGhosts::across_surface`): then k's row sees the ghost move with the wall
+    /// and k's pressure is left out of the ghost's share, so G = −Dᵀ holds.
+    fn wall_across(&self, pos: &[SVector<f64, D>], kind: &[Kind], g: usize, k: usize) -> bool {
+        kind[k] == Kind::Wall && self.air.across_surface(g, pos, k, self.half_d0)
+    }
+
     /// The pressure of neighbour j seen from fluid particle i of pressure `pi` in the
     /// adjoint gradient: a dry dummy's continuation −p_i c (linear closure), else `pk(j)`.
     fn neighbour_pressure(
@@ -992,13 +999,9 @@ impl<const D: usize> Solver<D> {
                         let x = p.pos[i] - air.pos[g];
                         let r2 = x.norm_squared();
                         // A dummy across the surface from the ghost's parent sees the
-                        // ghost move with the wall (no divergence), and its pressure is
-                        // left out of the ghost's share (`fill_ghost_grad`): G = −Dᵀ
-                        // holds (`AirGhosts::across_surface`).
-                        let wall_across =
-                            p.kind[i] == Kind::Wall && air.across_surface(g, &p.pos, i, half_d0);
+                        // ghost move with the wall (`SurfaceClosure::wall_across`).
                         let uj = match air.parent[g] {
-                            _ if wall_across => u_star[i],
+                            _ if closure.wall_across(&p.pos, &p.kind, g, i) => u_star[i],
                             u32::MAX => SVector::zeros(),
                             _ if closure.linear => u_star[i] * closure.ghost(&p.pos, i, g),
                             par => u_star[par as usize],
@@ -1540,9 +1543,8 @@ impl<const D: usize> Solver<D> {
             let mut s = SVector::<f64, D>::zeros();
             for &(k, f) in &air.g_pairs[air.g_start[g]..air.g_start[g + 1]] {
                 let k = k as usize;
-                // The adjoint of the dummy rows' ghost velocity (`assemble`): a dummy
-                // across the surface from the parent does not push it through the ghost.
-                if p.kind[k] == Kind::Wall && air.across_surface(g, &p.pos, k, closure.half_d0) {
+                // The adjoint of the dummy rows' ghost velocity (`assemble`).
+                if closure.wall_across(&p.pos, &p.kind, g, k) {
                     continue;
                 }
                 s += (v * pk(k) * f) * (air.pos[g] - p.pos[k]);
@@ -1646,11 +1648,7 @@ impl<const D: usize> Solver<D> {
             for &(g, f) in &air.r_pairs[air.r_start[i]..air.r_start[i + 1]] {
                 let g = g as usize;
                 let vg = match air.parent[g] {
-                    _ if p.kind[i] == Kind::Wall
-                        && air.across_surface(g, &p.pos, i, closure.half_d0) =>
-                    {
-                        vi
-                    }
+                    _ if closure.wall_across(&p.pos, &p.kind, g, i) => vi,
                     u32::MAX => SVector::zeros(),
                     _ if closure.linear => vi * closure.ghost(&p.pos, i, g),
                     par => gr[par as usize],
