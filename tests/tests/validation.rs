@@ -67,7 +67,8 @@ fn still_tank_in_the_tank(overrides: &[&str]) -> (f64, f64, f64) {
 /// the three checks: p_bottom averaged over t ∈ [1.5, 2] s within 2 % of
 /// ρ g (H − y), no particle leaves the tank, and the kinetic energy decays. Measured
 /// 2026-12-18: p_bottom −0.25 %, mean E_k 1.88e-8 J/m over [0.1, 0.5] s and 1.44e-9 over
-/// [1.5, 2] s.
+/// [1.5, 2] s; since the probe reads the applied pressure (without the α part,
+/// 2026-12-20) p_bottom −0.10 %.
 #[test]
 fn hydrostatic_tank_two_seconds_coarse() {
     let (err, ke_early, ke_late) = still_tank_in_the_tank(&[]);
@@ -296,7 +297,9 @@ fn hydrostatic_tank_linear_ghost_pressure_decays_coarse() {
 /// corrector gradient balances gravity is then the scheme's fixed point, whatever the
 /// Morris Laplacian's error on it, and the kinetic energy of the start decays. Measured
 /// 2026-12-18 (memory fade 1000): mean E_k 1.04e-8 J/m over [0.25, 0.5] s and
-/// 1.44e-9 over [1.5, 2] s, p_bottom −0.25 % (fade 10: 1.63e-8, 1.45e-9, −0.24 %); without the increment (`hydrostatic_tank_neumann_wall_rows_coarse`)
+/// 1.44e-9 over [1.5, 2] s, p_bottom −0.25 % (fade 10: 1.63e-8, 1.45e-9, −0.24 %;
+/// 2026-12-20, the probe reading the applied pressure: 1.04e-8, 1.44e-9, −0.10 %);
+/// without the increment (`hydrostatic_tank_neumann_wall_rows_coarse`)
 /// 7.5e-6 and 4.5e-4 J/m, growing.
 #[test]
 fn hydrostatic_tank_incremental_correction_decays_coarse() {
@@ -500,7 +503,11 @@ fn dam_break_front_incremental_correction_coarse() {
 /// 20 ms after that is +0.48 ρgH; none lost. (Before spray was air, p = 0, the front
 /// probe's drops flew less far ahead: 0.3029 s, wet 0.3216 s, +1.23 ρgH.) With the
 /// cavity the corner got wet 0.37 s after the front. The paper's scheme reads −0.55 ρgH
-/// over the same window.
+/// over the same window. The probe reads the pressure that the corrector applies
+/// (max(p, 0) per particle, without the α part), so the bound asks for the corner to
+/// stay loaded, not only free of suction: measured (2026-12-20, every step) +0.13 ρgH,
+/// the froth at the corner near 0.45 s (every fluid particle within 4 cm of the corner
+/// a surface particle); +0.48 when the probe read p + p_α unclamped.
 #[test]
 fn dam_break_corner_pressure_follows_the_front_still_water_projection() {
     let (mut s, probes, mut v) = solver2("dam_break_2d.toml", &STILL_WATER);
@@ -537,5 +544,5 @@ fn dam_break_corner_pressure_follows_the_front_still_water_projection() {
         "the corner reads pressure {:.3} s after the front reached the wall",
         t_wet - t_front
     );
-    assert!(lowest > -0.1, "20 ms mean of p_corner {lowest:.2} ρgH");
+    assert!(lowest > 0.05, "20 ms mean of p_corner {lowest:.2} ρgH");
 }

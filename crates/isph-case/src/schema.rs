@@ -119,11 +119,11 @@ pub struct Ppe {
     /// `exact_projection`. Default `false` (the paper's projection).
     #[serde(default)]
     pub incremental: bool,
-    /// With `incremental`: the fade c of the pressure memory (dimensionless, ≥ 0).
-    /// Each step the last pressure is scaled by exp(−c Δt S̄), S̄ the fluid's mean
-    /// strain rate (1/s): still water keeps its whole memory, a violent flow forgets
-    /// it over 1/(c S̄): the memory is forgotten over a strain of about 1/c. Absent:
-    /// 1000 (`DEFAULT_INCREMENTAL_FADE`); 0 keeps the whole memory.
+    /// With `incremental`: the fade time τ_f of the pressure memory (s, ≥ 0). Each
+    /// step the last pressure is scaled by exp(−τ_f S̄), S̄ the fluid's mean strain
+    /// rate (1/s): still water keeps its whole memory, a violent flow forgets it
+    /// within steps. Per step, whatever Δt. Absent: 0.1 s
+    /// (`DEFAULT_INCREMENTAL_FADE`); 0 keeps the whole memory.
     #[serde(default)]
     pub incremental_fade: Option<f64>,
     /// How the dummy wall particles' rows enter the Morris Laplacian: `"morris"` (the
@@ -558,13 +558,15 @@ impl Default for Output {
     }
 }
 
-/// The incremental correction's memory fade when `ppe.incremental_fade` is absent
-/// (dimensionless): the memory is forgotten over a strain of about 1/c = 0.1 %.
-/// Measured (ARCHITECTURE.md, "Incremental pressure correction"): at d0 = 0.01 the
+/// The incremental correction's memory fade time when `ppe.incremental_fade` is
+/// absent (s, per step): a step forgets the fraction τ_f S̄ of the memory.
+/// Measured (ARCHITECTURE.md, "Incremental pressure correction"): at Δt = 1e-4 s the
 /// still tank's energy decays as with the whole memory, and the dam break keeps its
-/// front, its volume and all its particles to 4.5 s; 10 removed the energy bursts
-/// but let the settled water stay a froth 10 % below its depth.
-pub const DEFAULT_INCREMENTAL_FADE: f64 = 1000.0;
+/// front, its volume and all its particles to 4.5 s; 1e-3 s removed the energy
+/// bursts but let the settled water stay a froth 10 % below its depth. Held per
+/// step, it keeps the still tank still at Δt = 1e-3 s too, where the same fade per
+/// unit time (0.1 s at 1e-4 s is 1 s at 1e-3 s) made its energy grow.
+pub const DEFAULT_INCREMENTAL_FADE: f64 = 0.1;
 
 fn default_rho0() -> f64 {
     1000.0

@@ -63,7 +63,10 @@ fn projection<const D: usize>(p: &isph_core::Params<D>) -> String {
     }
     let mut parts = Vec::new();
     if p.incremental {
-        parts.push(format!("incremental (memory fade {})", p.incremental_fade));
+        parts.push(format!(
+            "incremental (memory fade {} s)",
+            p.incremental_fade
+        ));
     } else if let Some(eps) = p.exact_projection {
         parts.push(format!("exact (epsilon {eps})"));
     } else {

@@ -117,7 +117,7 @@ fn check_prints_counts_and_memory() {
     assert!(s.contains("fluid particles 3200"), "{s}");
     assert!(s.contains("memory estimate"), "{s}");
     assert!(
-        s.contains("projection      still-water: incremental (memory fade 1000)"),
+        s.contains("projection      still-water: incremental (memory fade 0.1 s)"),
         "{s}"
     );
     let o = run(&["check", "cases/dam_break_2d.toml"]);

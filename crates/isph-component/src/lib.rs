@@ -336,7 +336,17 @@ impl<const D: usize> Inner<D> {
                 break;
             }
             self.place_bodies(poses, now - t)?;
-            let r = self.solver.step(end - now)?;
+            // Reach the coupling point in steps of about the solver's own size: when
+            // what is left is between one and two of its steps, take it in two halves
+            // rather than a full step and a sliver.
+            let rem = end - now;
+            let next = self.solver.next_dt();
+            let limit = if rem > next * (1.0 + 1e-6) && rem < 2.0 * next {
+                0.5 * rem
+            } else {
+                rem
+            };
+            let r = self.solver.step(limit)?;
             for (m, l) in self.mean.iter_mut().zip(&self.solver.state().loads) {
                 for k in 0..3 {
                     m.force[k] += r.dt * l.force[k];

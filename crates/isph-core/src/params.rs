@@ -26,7 +26,8 @@ pub enum TimeStepping {
         /// Δt (s).
         dt: f64,
     },
-    /// Δt = min(dt_max, cfl·h/|u|max, 0.125 h²/ν_e,max). The relaxation coefficient α is
+    /// Δt = min(dt_max, cfl·h/|u|max, 0.125 h²/ν_e,max, 0.25 √(h/|g|)): the Courant,
+    /// viscous and body-force limits. The relaxation coefficient α is
     /// rescaled by (Δt/dt_max)² so that α/Δt² — what enters the PPE — stays the same
     /// (spec §4.4).
     Cfl {
@@ -175,13 +176,15 @@ pub struct Params<const D: usize> {
     /// forces exactly (ARCHITECTURE.md, "Incremental pressure correction"). `false` is
     /// the paper's pressure (non-incremental) projection.
     pub incremental: bool,
-    /// The fade of the incremental correction's pressure memory c (dimensionless,
-    /// ≥ 0): each step the memory p^n is scaled by exp(−c Δt S̄), S̄ the mean strain
-    /// rate of the fluid (1/s; Violeau & Issa 2007). Still water (S̄ → 0) keeps its
-    /// whole memory and its fixed point; a violent flow forgets over 1/(c S̄), which
-    /// stops the memory from carrying pressure modes that the increment cannot correct
-    /// (ARCHITECTURE.md, "Incremental pressure correction"). 0 keeps the whole memory.
-    /// Only used with `incremental`.
+    /// The fade of the incremental correction's pressure memory τ_f (s, ≥ 0): each
+    /// step the memory p^n is scaled by exp(−τ_f S̄), S̄ the mean strain rate of the
+    /// fluid (1/s; Violeau & Issa 2007). Still water (S̄ → 0) keeps its whole memory
+    /// and its fixed point; a violent flow forgets it within steps, which stops the
+    /// memory from carrying pressure modes that the increment cannot correct
+    /// (ARCHITECTURE.md, "Incremental pressure correction"). The fade is per step,
+    /// whatever Δt: what it forgets the next PPE puts back with the Morris Laplacian's
+    /// error, and a fade per unit time (τ_f ∝ Δt) made that loop grow at large Δt.
+    /// 0 keeps the whole memory. Only used with `incremental`.
     pub incremental_fade: f64,
     /// How the dummy wall particles' rows enter the Morris Laplacian of the PPE.
     pub wall_rows: WallRows,
@@ -265,7 +268,7 @@ impl<const D: usize> Params<D> {
         }
         if !(self.incremental_fade.is_finite() && self.incremental_fade >= 0.0) {
             return Err(format!(
-                "the incremental memory fade must be finite and non-negative, got {}",
+                "the incremental memory fade time must be finite and non-negative, got {}",
                 self.incremental_fade
             ));
         }

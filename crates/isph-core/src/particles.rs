@@ -27,11 +27,13 @@ pub struct Particles<const D: usize> {
     pub vel: Vec<SVector<f64, D>>,
     /// Kernel-summed density ⟨ρ⟩ (kg/m³), Asai 2012, Eq. (3.2).
     pub rho: Vec<f64>,
-    /// Pressure (Pa), from the last PPE solve.
+    /// Pressure (Pa), as the last corrector applied it to the velocity (with the air
+    /// ghosts it applies max(p, 0), the no-tension clamp).
     pub p: Vec<f64>,
-    /// The α-term's part of `p` (Pa): with the incremental pressure correction the
-    /// density-invariance pressure of the last solve, which is not carried into the
-    /// next step's increment; zero otherwise.
+    /// With the incremental pressure correction, the density-invariance (α-term)
+    /// pressure of the last solve (Pa), kept apart from `p`: it displaces the particles
+    /// and never enters the velocity, the wall loads or the next step's memory; zero
+    /// otherwise.
     pub p_alpha: Vec<f64>,
     /// Fluid or wall.
     pub kind: Vec<Kind>,

@@ -10,7 +10,9 @@ pub enum ProbeKind<const D: usize> {
     /// Pressure at a point (Pa), interpolated from fluid neighbours within 3h by a
     /// first-order (linear) moving-least-squares fit, which reproduces a hydrostatic
     /// field exactly even next to a wall; Shepard fallback where the fit is singular.
-    /// 0 where the point is dry (fluid kernel weight below 0.05).
+    /// 0 where the point is dry (fluid kernel weight below 0.05). With the air ghosts
+    /// each particle enters as max(p, 0), the pressure that the corrector and the wall
+    /// loads apply (the no-tension clamp), as sensors read the water's push.
     Pressure {
         /// The point (m).
         position: SVector<f64, D>,
@@ -131,6 +133,7 @@ impl<const D: usize> Solver<D> {
         let mut a = [[0.0; 4]; 4];
         let mut b = [0.0; 4];
         let mut wsum = 0.0;
+        let no_tension = self.params().air_ghosts;
         for i in 0..p.len() {
             if p.kind[i] != Kind::Fluid {
                 continue;
@@ -150,7 +153,7 @@ impl<const D: usize> Solver<D> {
                 for c in 0..n {
                     a[r][c] += w * basis[r] * basis[c];
                 }
-                b[r] += w * basis[r] * p.p[i];
+                b[r] += w * basis[r] * if no_tension { p.p[i].max(0.0) } else { p.p[i] };
             }
         }
         if wsum < 0.05 {

@@ -413,6 +413,11 @@ impl<const D: usize> Solver<D> {
                 if nu_max > 0.0 {
                     dt = dt.min(0.125 * self.params.h * self.params.h / nu_max);
                 }
+                // The body-force limit (Monaghan 1992): Δt ≤ 0.25 √(h/|g|).
+                let g = self.params.gravity.norm();
+                if g > 0.0 {
+                    dt = dt.min(0.25 * (self.params.h / g).sqrt());
+                }
                 dt
             }
         }
@@ -834,14 +839,15 @@ impl<const D: usize> Solver<D> {
     /// the PPE's source; the PPE then solves for the increment δp and the corrector
     /// applies p^{n+1} = p^n + δp to u*. A state with G p = ρ0 (g + viscous) has
     /// u** with no divergence, δp = 0, and is the scheme's fixed point, whatever the
-    /// Morris Laplacian's error on it. The memory p^n fades by exp(−c Δt S̄) with the
-    /// fluid's mean strain rate S̄ (`Params::incremental_fade`), which is 1 at rest.
+    /// Morris Laplacian's error on it. Each step the memory p^n fades by exp(−τ_f S̄)
+    /// with the fluid's mean strain rate S̄ (`Params::incremental_fade`), which is 1
+    /// at rest.
     fn incremental_source(&mut self, dt: f64) {
         let p = &self.state.particles;
         let sc = &mut self.scratch;
         let n = p.len();
         let v = self.params.volume();
-        // The memory's fade, exp(−c Δt S̄) with S̄ the fluid's mean strain rate
+        // The memory's fade, exp(−τ_f S̄) with S̄ the fluid's mean strain rate
         // (`Params::incremental_fade`). It is uniform: a fade varying from particle to
         // particle puts a rough field into G p^n, which the Morris PPE corrects least
         // (the coarse dam break then bursts again). The sum runs in particle order, so
@@ -858,19 +864,16 @@ impl<const D: usize> Solver<D> {
             });
             let n_fluid = p.kind.iter().filter(|k| **k == Kind::Fluid).count();
             let s_mean = sc.strain.iter().sum::<f64>() / n_fluid.max(1) as f64;
-            (-self.params.incremental_fade * dt * s_mean).exp()
+            (-self.params.incremental_fade * s_mean).exp()
         } else {
             1.0
         };
         sc.p_prev.resize(n, 0.0);
         let active = &sc.active;
-        sc.p_prev.par_iter_mut().enumerate().for_each(|(i, pp)| {
-            *pp = if active[i] {
-                fade * (p.p[i] - p.p_alpha[i])
-            } else {
-                0.0
-            }
-        });
+        sc.p_prev
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(i, pp)| *pp = if active[i] { fade * p.p[i] } else { 0.0 });
         let closure = SurfaceClosure {
             linear: self.params.ghost_pressure == GhostPressure::Linear,
             half_d0: 0.5 * self.params.d0,
@@ -1755,7 +1758,9 @@ impl<const D: usize> Solver<D> {
         }
         let p = &mut st.particles;
         std::mem::swap(&mut p.vel, &mut sc.vel_new);
-        p.p.copy_from_slice(&sc.x);
+        // The pressure kept is the one the corrector applied; with the increment its
+        // α part, which only displaces the particles, is kept apart.
+        p.p.copy_from_slice(pr);
         if self.params.incremental {
             p.p_alpha.copy_from_slice(&sc.x_alpha);
         }
