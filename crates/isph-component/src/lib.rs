@@ -311,10 +311,12 @@ impl<const D: usize> Inner<D> {
         self.backup.clone_from(self.solver.state());
         let r = self.advance_inner(poses, t, h);
         if r.is_err() {
-            // Roll back: the component is where it was before the call.
-            self.solver
-                .set_state(self.backup.clone())
-                .expect("the backup has this solver's shape");
+            // Roll back: the component is where it was before the call. The backup has
+            // this solver's shape, so `set_state` puts it in place; it can still fail
+            // in its neighbour search, when the backup has no fluid left in the domain
+            // (the last splash left the tank in the previous call), which is the error
+            // this call already returns.
+            let _ = self.solver.set_state(self.backup.clone());
         }
         r
     }

@@ -337,3 +337,37 @@ fn adapter_kind_without_its_factory_is_a_clear_error() {
     };
     assert!(e.contains("iceoryx2") && e.contains("isph-iox2 run"), "{e}");
 }
+
+/// When the last fluid leaves the tank, the next step fails with an error naming it,
+/// and so does every step after it; the component neither panics nor moves.
+#[test]
+fn losing_all_the_fluid_is_an_error_and_stays_one() {
+    // Gravity upwards out of the open tank: the column leaves through the top.
+    let o: Vec<String> = vec![
+        "particles.d0=0.04".into(),
+        "constants.gravity=[0.0, 400.0]".into(),
+    ];
+    let mut c = Component::from_file(&case_path("dam_break_2d.toml"), &o).unwrap();
+    c.initialize().unwrap();
+    // One solver step per call, so that the last particle leaves in a call that
+    // succeeds and the next call starts from a state with no fluid in the domain.
+    let h = 1e-4;
+    let mut err = None;
+    for _ in 0..3000 {
+        match c.do_step(c.time(), h) {
+            Ok(_) => {}
+            Err(e) => {
+                err = Some(e.to_string());
+                break;
+            }
+        }
+    }
+    let e = err.expect("the fluid leaves the tank");
+    assert!(e.contains("fluid"), "{e}");
+    let t = c.time();
+    for _ in 0..2 {
+        let again = c.do_step(t, h).unwrap_err().to_string();
+        assert_eq!(again, e);
+        assert_eq!(c.time(), t);
+    }
+}
