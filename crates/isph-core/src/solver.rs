@@ -223,6 +223,15 @@ impl<const D: usize> SurfaceClosure<'_, D> {
 /// corner of a water block 0.51 and a flat surface row 0.69–0.73.
 const SPRAY_DENSITY: f64 = 0.4;
 
+/// With the Neumann wall rows, a dummy whose support holds less fluid than this,
+/// V Σ_fluid W (dimensionless, 1 for a full support), is dry: excluded from the PPE
+/// as one with no fluid in reach. Its row couples to the fluid only, so its diagonal
+/// is that sum's size, and the CG's residual bound leaves its pressure free by the
+/// inverse: a floor dummy at the kernel's edge under a moving plate (3e-9 of a
+/// support) took 6e24 Pa in one step and threw the water out of the tank. The
+/// still lattice's third dummy layer holds 8e-4 and stays wet.
+const WET_DUMMY_FLUID: f64 = 1e-4;
+
 /// A stabilized-ISPH solver in `D` dimensions: parameters, state and scratch kept apart.
 #[derive(Debug, Clone)]
 pub struct Solver<const D: usize> {
@@ -624,6 +633,8 @@ impl<const D: usize> Solver<D> {
         let ghosts = self.params.air_ghosts;
         let rho = &p.rho;
         let rref = self.rho_ref;
+        let neumann = self.params.wall_rows == WallRows::Neumann;
+        let v = self.params.volume();
         sc.active
             .par_iter_mut()
             .zip(sc.excluded.par_iter_mut())
@@ -631,8 +642,16 @@ impl<const D: usize> Solver<D> {
             .enumerate()
             .for_each(|(i, ((act, exc), fs))| {
                 let row = &nl.j[nl.start[i]..nl.start[i + 1]];
-                let touched =
-                    kind[i] == Kind::Fluid || row.iter().any(|&j| kind[j as usize] == Kind::Fluid);
+                let touched = kind[i] == Kind::Fluid
+                    || if neumann {
+                        let fluid: f64 = (nl.start[i]..nl.start[i + 1])
+                            .filter(|&k| kind[nl.j[k] as usize] == Kind::Fluid)
+                            .map(|k| nl.w[k])
+                            .sum();
+                        v * fluid >= WET_DUMMY_FLUID
+                    } else {
+                        row.iter().any(|&j| kind[j as usize] == Kind::Fluid)
+                    };
                 // Fluid with no fluid above it (by more than d0/2): a wall particle
                 // higher than i does not confine it and is not counted, or the wall
                 // above the waterline would hide the free surface where it meets the
