@@ -506,8 +506,8 @@ fn dam_break_front_incremental_correction_coarse() {
 /// over the same window. The probe reads the pressure that the corrector applies
 /// (max(p, 0) per particle, without the α part), so the bound asks for the corner to
 /// stay loaded, not only free of suction: measured (2026-12-20, every step) +0.13 ρgH,
-/// the froth at the corner near 0.45 s (every fluid particle within 4 cm of the corner
-/// a surface particle); +0.48 when the probe read p + p_α unclamped.
+/// a froth at the corner (at 0.5 s every fluid particle within 4 cm of it is a surface
+/// particle, ρ = 790–880 kg/m³); +0.48 when the probe read p + p_α unclamped.
 #[test]
 fn dam_break_corner_pressure_follows_the_front_still_water_projection() {
     let (mut s, probes, mut v) = solver2("dam_break_2d.toml", &STILL_WATER);
