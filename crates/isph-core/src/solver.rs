@@ -1895,6 +1895,32 @@ mod tests {
     /// A free block of water (5 × 5 particles, no walls) that falls out of the bottom
     /// of the domain: the rows that leave are removed and counted, and the step at which
     /// the last row would leave is an error naming that, which changes nothing.
+    /// The CFL rule takes the smallest of its limits: at rest the body-force limit
+    /// 0.25 √(h/|g|) (Monaghan 1992) when Δt_max is larger, the Courant limit
+    /// cfl·h/|u| when the fluid moves.
+    #[test]
+    fn cfl_step_takes_the_body_force_and_courant_limits() {
+        let mut s = tank(0.0);
+        let h = s.params.h;
+        s.params.time_stepping = TimeStepping::Cfl {
+            cfl: 0.25,
+            dt_max: 1.0,
+        };
+        let body = 0.25 * (h / 9.81).sqrt();
+        assert!((s.next_dt() - body).abs() < 1e-15, "{}", s.next_dt());
+        let i = s
+            .state
+            .particles
+            .kind
+            .iter()
+            .position(|k| *k == Kind::Fluid)
+            .expect("fluid");
+        s.state.particles.vel[i] = SVector::<f64, 2>::new(3.0, 0.0);
+        let courant = 0.25 * h / 3.0;
+        assert!(courant < body);
+        assert!((s.next_dt() - courant).abs() < 1e-15, "{}", s.next_dt());
+    }
+
     #[test]
     fn losing_all_the_fluid_is_an_error_that_keeps_the_last_state() {
         let d0 = 0.02;
