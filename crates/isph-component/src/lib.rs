@@ -341,12 +341,13 @@ impl<const D: usize> Inner<D> {
             // Reach the coupling point in steps of about the solver's own size: when
             // what is left is between one and two of its steps, take it in two halves
             // rather than a full step and a sliver.
+            // (Δt never exceeds the reference step, so far from the point the solver's
+            // own Δt, an O(N) scan with CFL steps, need not be asked for.)
             let rem = end - now;
-            let next = self.solver.next_dt();
-            let limit = if rem > next * (1.0 + 1e-6) && rem < 2.0 * next {
-                0.5 * rem
-            } else {
-                rem
+            let near = rem < 2.0 * self.solver.params().time_stepping.dt_ref();
+            let limit = match near.then(|| self.solver.next_dt()) {
+                Some(next) if rem > next * (1.0 + 1e-6) && rem < 2.0 * next => 0.5 * rem,
+                _ => rem,
             };
             let r = self.solver.step(limit)?;
             for (m, l) in self.mean.iter_mut().zip(&self.solver.state().loads) {
