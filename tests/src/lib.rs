@@ -32,25 +32,11 @@ pub fn solver2(
     (solver, s.probes, v)
 }
 
-/// Overrides that turn the still tank's extensions off and give the paper's scheme
-/// (Asai 2012; the dam break ships it): no air ghosts (its gradient forms), the Morris
-/// wall rows, the non-incremental projection.
-pub const PAPER_FORMS: [&str; 3] = [
-    "free_surface.air_ghosts=false",
-    "ppe.wall_rows=morris",
-    "ppe.incremental=false",
-];
-
-/// Overrides that keep the still tank's air ghosts and Neumann wall rows but turn the
-/// incremental correction off (for the extensions' tests that predate it or exclude it).
-pub const NOT_INCREMENTAL: [&str; 1] = ["ppe.incremental=false"];
-
-/// Overrides that give the still-water projection that cases/hydrostatic_2d.toml ships
-/// (air ghosts, Neumann wall rows, the incremental correction with its default memory
-/// fade) on a case that does not set it, such as the dam break. The first two alone
-/// give the ghosts with the Neumann rows and no increment.
-pub const STILL_WATER: [&str; 3] = [
-    "free_surface.air_ghosts=true",
-    "ppe.wall_rows=neumann",
-    "ppe.incremental=true",
+/// Overrides that give the paper's scheme (Asai 2012) as the shipped cases ran it
+/// before they shipped the project's: `scheme = "asai2012"` at the fixed Δt = 1e-4 s
+/// the cases' α was calibrated for, with the density surface test the cases set then.
+pub const ASAI2012: [&str; 3] = [
+    "scheme=asai2012",
+    "time.dt=1e-4",
+    "free_surface.criterion=density",
 ];

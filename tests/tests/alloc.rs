@@ -69,15 +69,14 @@ fn solver_steps_allocate_nothing_after_warm_up() {
         ("dam_break_2d.toml", &["particles.d0=0.02"][..]),
         (
             "dam_break_2d.toml",
-            &["particles.d0=0.02", "ppe.preconditioner=\"amg\""][..],
+            &["particles.d0=0.02", "ppe.preconditioner=\"jacobi\""][..],
         ),
         (
             "dam_break_2d.toml",
             &[
                 "particles.d0=0.02",
-                "free_surface.air_ghosts=true",
-                "ppe.wall_rows=\"neumann\"",
-                "ppe.incremental=true",
+                "scheme=asai2012",
+                "ppe.preconditioner=\"jacobi\"",
             ][..],
         ),
     ] {

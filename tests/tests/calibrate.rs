@@ -1,18 +1,15 @@
 //! `isph calibrate` (the hydrostatic preanalysis, Asai 2012 Sec. 4) at d0 = 0.02 m for
 //! 0.5 s, α ∈ {0, 0.15}: the output files, the hydrostatic pressure of the stable α, and
 //! the paper's claim that the density-invariance term holds the wall density. On the
-//! paper's scheme (`PAPER_FORMS`), for which the preanalysis is made: with the shipped
-//! case's incremental correction the still tank holds still for any α (measured
-//! 2026-12-18: wall density error 0.000 % at α = 0 and 0.15, p_A −0.08 / −0.24 %), so
-//! the preanalysis then has nothing to choose between.
+//! paper's scheme (`ASAI2012`), for which the paper made the preanalysis.
 
 use isph_runner::calibrate::{calibrate, CalibrateOptions};
-use isph_tests::{case, scratch, PAPER_FORMS};
+use isph_tests::{case, scratch, ASAI2012};
 
 #[test]
 fn calibrate_still_tank_coarse() {
     let mut overrides = vec!["particles.d0=0.02"];
-    overrides.extend_from_slice(&PAPER_FORMS);
+    overrides.extend_from_slice(&ASAI2012);
     let c = case("hydrostatic_2d.toml", &overrides);
     let o = CalibrateOptions {
         alphas: vec![0.0, 0.15],

@@ -1,7 +1,7 @@
 //! The wall loads against the fluid's momentum balance (coarse dam break, d0 = 0.02 m).
 
 use isph_core::Kind;
-use isph_tests::{solver2, PAPER_FORMS, STILL_WATER};
+use isph_tests::{solver2, ASAI2012};
 
 /// Runs the coarse dam break to `t_end` with `overrides` and returns Σ|R| / Σ|F| over
 /// the steps without a lost particle, where F is the summed load on all walls and
@@ -56,26 +56,18 @@ fn momentum_residual(overrides: &[&str], t_end: f64) -> f64 {
 /// that a rigid-body code coupled to them sees the momentum the fluid loses (issue 3's
 /// wall loads). The symmetric pair form is exact for that where the corrector uses it:
 /// what is left of R is then the force the fluid–fluid terms do not cancel (the paper's
-/// difference form in the bulk) or the air closure's net push (air ghosts). Measured to
-/// 0.6 s (past the far-wall impact at about 0.35 s): the paper's scheme 0.058, the air
-/// ghosts with Neumann wall rows 0.243, the still-water projection (the same with the
-/// incremental correction, `STILL_WATER`) 0.338 (0.820 while the loads still took its
-/// α part, which moves the particles and leaves their momentum alone). Before the loads
-/// took the ghost path's no-tension clamp, the unclamped dummy pressures gave loads the
-/// fluid never felt (ghosts and Neumann rows: mean |F| 9 049 N/m against 744, R up to
-/// 4.3e5 N/m), and Σ|R|/Σ|F| was 1.07.
+/// difference form in the bulk) or the air closure's net push (air ghosts); the wall
+/// guard shifts positions and leaves the momentum alone. Measured to 0.6 s (past the
+/// far-wall impact at about 0.35 s): the paper's scheme (Δt = 1e-4 s) 0.058, the shipped
+/// one at its CFL steps 0.020 (2026-12-21; 0.338 at fixed steps of 1e-4 s, 0.820 while the
+/// loads still took its α part, which moves the particles and leaves their momentum
+/// alone). Before the loads took the ghost path's no-tension
+/// clamp, the unclamped dummy pressures gave loads the fluid never felt, and
+/// Σ|R|/Σ|F| was 1.07.
 #[test]
 fn wall_loads_balance_the_fluid_momentum_coarse() {
-    let paper = momentum_residual(&PAPER_FORMS, 0.6);
+    let paper = momentum_residual(&ASAI2012, 0.6);
     assert!(paper < 0.1, "paper's scheme: Σ|R|/Σ|F| = {paper}");
-    let neumann = momentum_residual(&STILL_WATER[..2], 0.6);
-    assert!(
-        neumann < 0.35,
-        "air ghosts, Neumann rows: Σ|R|/Σ|F| = {neumann}"
-    );
-    let incremental = momentum_residual(&STILL_WATER, 0.6);
-    assert!(
-        incremental < 0.45,
-        "the still-water projection: Σ|R|/Σ|F| = {incremental}"
-    );
+    let shipped = momentum_residual(&[], 0.6);
+    assert!(shipped < 0.1, "the shipped scheme: Σ|R|/Σ|F| = {shipped}");
 }

@@ -28,44 +28,25 @@ fn hydrostatic_pressure_from_the_ppe() {
     assert!((v[1] - 0.4).abs() < 0.01, "level {}", v[1]);
 }
 
-/// One thread and two threads give bitwise-identical probes and particles.
+/// One thread and two threads give bitwise-identical probes and particles: the shipped
+/// scheme (its air ghosts' sites, parents and pair lists are built in parallel, the
+/// memory fade's mean strain rate is summed in particle order) at CFL steps, with its
+/// AMG preconditioner.
 #[test]
 fn deterministic_across_thread_counts() {
-    deterministic_with(&["particles.d0=0.02", "time.dt=2e-4"]);
+    deterministic_with(&["particles.d0=0.02"]);
 }
 
-/// The same with the AMG preconditioner.
+/// The same with the Jacobi preconditioner.
 #[test]
-fn deterministic_across_thread_counts_with_amg() {
-    deterministic_with(&[
-        "particles.d0=0.02",
-        "time.dt=2e-4",
-        "ppe.preconditioner=\"amg\"",
-    ]);
+fn deterministic_across_thread_counts_with_jacobi() {
+    deterministic_with(&["particles.d0=0.02", "ppe.preconditioner=\"jacobi\""]);
 }
 
-/// The same with the air ghosts (their lattice sites, parents and pair lists are built
-/// in parallel; ARCHITECTURE.md, "Air ghosts").
+/// The same with the paper's scheme.
 #[test]
-fn deterministic_across_thread_counts_with_air_ghosts() {
-    deterministic_with(&[
-        "particles.d0=0.02",
-        "time.dt=2e-4",
-        "free_surface.air_ghosts=true",
-    ]);
-}
-
-/// The same with the incremental correction and its Neumann wall rows (the memory
-/// fade's mean strain rate is summed in particle order).
-#[test]
-fn deterministic_across_thread_counts_with_incremental_correction() {
-    deterministic_with(&[
-        "particles.d0=0.02",
-        "time.dt=2e-4",
-        "free_surface.air_ghosts=true",
-        "ppe.wall_rows=\"neumann\"",
-        "ppe.incremental=true",
-    ]);
+fn deterministic_across_thread_counts_with_the_papers_scheme() {
+    deterministic_with(&["particles.d0=0.02", "scheme=asai2012", "time.dt=2e-4"]);
 }
 
 fn deterministic_with(overrides: &[&str]) {

@@ -267,12 +267,15 @@ pub fn model_description(case: &LoadedCase, vars: &[Var]) -> String {
         env!("CARGO_PKG_VERSION"),
         env!("CARGO_PKG_VERSION"),
     ));
+    // With CFL steps the internal step adapts, so there is no fixed one to declare.
+    let fixed = match case.stepping() {
+        isph_case::Stepping::Fixed => format!(" fixedInternalStepSize=\"{}\"", case.dt()),
+        isph_case::Stepping::Cfl => String::new(),
+    };
     x.push_str(&format!(
         "  <CoSimulation modelIdentifier=\"{MODEL_IDENTIFIER}\" \
          canHandleVariableCommunicationStepSize=\"true\" canGetAndSetFMUState=\"true\" \
-         canSerializeFMUState=\"true\" canBeInstantiatedOnlyOncePerProcess=\"false\" \
-         fixedInternalStepSize=\"{}\"/>\n",
-        case.time.dt
+         canSerializeFMUState=\"true\" canBeInstantiatedOnlyOncePerProcess=\"false\"{fixed}/>\n"
     ));
     x.push_str("  <UnitDefinitions>\n");
     for (u, kg, m, s, _) in UNITS {

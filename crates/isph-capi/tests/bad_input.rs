@@ -191,7 +191,8 @@ fn bad_step_sizes() {
         );
         let mut r = IsphStepReport::default();
         assert_eq!(isph_do_step(h, 0.0, 0.001, &mut r), IsphStatus::Ok);
-        assert_eq!(r.substeps, 10);
+        // At rest the CFL step is the case's largest, time.dt = 1e-3 s.
+        assert_eq!(r.substeps, 1);
         let mut t = 0.0;
         assert_eq!(isph_time(h, &mut t), IsphStatus::Ok);
         assert_eq!(t, 0.001);

@@ -3,8 +3,8 @@
 use crate::schema::{Case, ProbeSpec};
 use crate::{CaseError, LoadedCase};
 use isph_core::{
-    Aabb, CgParams, Kind, Params, Particles, Probe, ProbeKind, Smagorinsky, SurfaceCriterion,
-    TimeStepping, WallRows, NO_BODY,
+    Aabb, CgParams, Kind, Params, Particles, Probe, ProbeKind, Scheme, Smagorinsky,
+    SurfaceCriterion, TimeStepping, NO_BODY,
 };
 use nalgebra::SVector;
 
@@ -256,33 +256,27 @@ impl LoadedCase {
             gravity,
             alpha: c.ppe.alpha,
             surface_threshold: threshold,
-            air_ghosts: c.free_surface.air_ghosts.unwrap_or(false),
-            exact_projection: c.ppe.exact_projection,
-            incremental: c.ppe.incremental,
-            incremental_fade: c
-                .ppe
-                .incremental_fade
-                .unwrap_or(crate::schema::DEFAULT_INCREMENTAL_FADE),
-            ghost_pressure: match c.free_surface.ghost_pressure.unwrap_or_default() {
-                crate::schema::GhostPressureKind::Zero => isph_core::GhostPressure::Zero,
-                crate::schema::GhostPressureKind::Linear => isph_core::GhostPressure::Linear,
+            scheme: match c.scheme {
+                crate::schema::SchemeKind::Isph => Scheme::Isph {
+                    memory_fade: c
+                        .ppe
+                        .memory_fade
+                        .unwrap_or(crate::schema::DEFAULT_MEMORY_FADE),
+                },
+                crate::schema::SchemeKind::Asai2012 => Scheme::Asai2012,
             },
-            wall_rows: match c.ppe.wall_rows {
-                crate::schema::WallRowsKind::Morris => WallRows::Morris,
-                crate::schema::WallRowsKind::Neumann => WallRows::Neumann,
-            },
-            surface_criterion: match c.free_surface.criterion {
+            surface_criterion: match c.surface_test() {
                 crate::schema::SurfaceTest::NeighbourCount => SurfaceCriterion::NeighbourCount,
                 crate::schema::SurfaceTest::Density => SurfaceCriterion::Density {
-                    ratio: c.free_surface.density_ratio.unwrap_or(0.9),
+                    ratio: c.free_surface.density_ratio.unwrap_or(0.95),
                 },
             },
-            time_stepping: match c.time.cfl {
-                Some(cfl) => TimeStepping::Cfl {
-                    cfl,
-                    dt_max: c.time.dt,
+            time_stepping: match c.stepping() {
+                crate::schema::Stepping::Cfl => TimeStepping::Cfl {
+                    cfl: c.cfl(),
+                    dt_max: c.dt(),
                 },
-                None => TimeStepping::Fixed { dt: c.time.dt },
+                crate::schema::Stepping::Fixed => TimeStepping::Fixed { dt: c.dt() },
             },
             cg: CgParams {
                 tolerance: c.ppe.tolerance,
@@ -295,9 +289,6 @@ impl LoadedCase {
             sps: c.turbulence.as_ref().map(|t| Smagorinsky {
                 cs: t.cs,
                 delta: t.delta_over_h * h,
-            }),
-            shifting: c.shifting.as_ref().map(|s| isph_core::Shifting {
-                coefficient: s.coefficient,
             }),
             eta2_over_h2: 0.01,
             domain,

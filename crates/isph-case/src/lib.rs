@@ -250,55 +250,19 @@ impl LoadedCase {
         if c.ppe.max_iterations == 0 {
             return Err(self.invalid("ppe.max_iterations", "must be at least 1"));
         }
-        if let Some(eps) = c.ppe.exact_projection {
-            if !(eps.is_finite() && eps > 0.0) {
-                return Err(self.invalid(
-                    "ppe.exact_projection",
-                    format!("must be positive and finite, got {eps}"),
-                ));
-            }
-            if c.free_surface.air_ghosts != Some(true) {
-                return Err(self.invalid(
-                    "ppe.exact_projection",
-                    "needs the air ghosts: set free_surface.air_ghosts = true",
-                ));
-            }
-        }
-        if let Some(fade) = c.ppe.incremental_fade {
+        if let Some(fade) = c.ppe.memory_fade {
             if !(fade.is_finite() && fade >= 0.0) {
                 return Err(self.invalid(
-                    "ppe.incremental_fade",
+                    "ppe.memory_fade",
                     format!("must be finite and non-negative, got {fade}"),
                 ));
             }
-            if !c.ppe.incremental {
+            if c.scheme != crate::schema::SchemeKind::Isph {
                 return Err(self.invalid(
-                    "ppe.incremental_fade",
-                    "only applies to the incremental correction: set ppe.incremental = true",
+                    "ppe.memory_fade",
+                    "only applies to scheme = \"isph\" (the paper's scheme has no pressure memory)",
                 ));
             }
-        }
-        if c.ppe.incremental {
-            if c.free_surface.air_ghosts != Some(true) {
-                return Err(self.invalid(
-                    "ppe.incremental",
-                    "needs the air ghosts: set free_surface.air_ghosts = true",
-                ));
-            }
-            if c.ppe.exact_projection.is_some() {
-                return Err(self.invalid(
-                    "ppe.incremental",
-                    "cannot be combined with ppe.exact_projection",
-                ));
-            }
-        }
-        if c.free_surface.ghost_pressure == Some(crate::schema::GhostPressureKind::Linear)
-            && c.free_surface.air_ghosts != Some(true)
-        {
-            return Err(self.invalid(
-                "free_surface.ghost_pressure",
-                "\"linear\" needs the air ghosts: set free_surface.air_ghosts = true",
-            ));
         }
         if let Some(0) = c.free_surface.threshold {
             return Err(self.invalid("free_surface.threshold", "must be at least 1"));
@@ -315,19 +279,20 @@ impl LoadedCase {
             positive("turbulence.cs", t.cs)?;
             positive("turbulence.delta_over_h", t.delta_over_h)?;
         }
-        if let Some(sh) = &c.shifting {
-            if !(sh.coefficient.is_finite() && sh.coefficient >= 0.0) {
-                return Err(self.invalid(
-                    "shifting.coefficient",
-                    format!("must be ≥ 0, got {}", sh.coefficient),
-                ));
-            }
-        }
         positive("time.end", c.time.end)?;
-        positive("time.dt", c.time.dt)?;
+        if let Some(dt) = c.time.dt {
+            positive("time.dt", dt)?;
+        }
         if let Some(cfl) = c.time.cfl {
-            if !(cfl > 0.0 && cfl <= 1.0) {
-                return Err(self.invalid("time.cfl", format!("must lie in (0, 1], got {cfl}")));
+            let max = crate::schema::MAX_CFL;
+            if !(cfl > 0.0 && cfl <= max) {
+                return Err(self.invalid("time.cfl", format!("must lie in (0, {max}], got {cfl}")));
+            }
+            if c.stepping() != crate::schema::Stepping::Cfl {
+                return Err(self.invalid(
+                    "time.cfl",
+                    "only applies to CFL steps: remove it or set time.stepping = \"cfl\"",
+                ));
             }
         }
         positive("output.probe_interval", c.output.probe_interval)?;

@@ -11,6 +11,10 @@ pub struct Case {
     pub name: String,
     /// Spatial dimension: 2 or 3. The vertical axis is the last one (y in 2D, z in 3D).
     pub dimension: u8,
+    /// The projection scheme: `"isph"` (default, the project's: ARCHITECTURE.md, "The
+    /// scheme") or `"asai2012"` (the paper's own, for reproducing Asai et al. 2012).
+    #[serde(default)]
+    pub scheme: SchemeKind,
     /// Physical constants.
     #[serde(default)]
     pub constants: Constants,
@@ -25,9 +29,6 @@ pub struct Case {
     /// Eddy viscosity; absent = laminar.
     #[serde(default)]
     pub turbulence: Option<Turbulence>,
-    /// Particle shifting; absent = off.
-    #[serde(default)]
-    pub shifting: Option<ShiftingSettings>,
     /// Time stepping and end time.
     pub time: Time,
     /// The tank: an axis-aligned box of dummy-particle walls.
@@ -47,6 +48,34 @@ pub struct Case {
     /// Plugins (`[[plugins]]`) run around each step, in order.
     #[serde(default)]
     pub plugins: Vec<PluginSpec>,
+}
+
+impl Case {
+    /// `time.dt` or its scheme's default (s).
+    pub fn dt(&self) -> f64 {
+        self.time.dt.unwrap_or(match self.scheme {
+            SchemeKind::Isph => 1e-3,
+            SchemeKind::Asai2012 => 1e-4,
+        })
+    }
+    /// `time.stepping` or its scheme's default.
+    pub fn stepping(&self) -> Stepping {
+        self.time.stepping.unwrap_or(match self.scheme {
+            SchemeKind::Isph => Stepping::Cfl,
+            SchemeKind::Asai2012 => Stepping::Fixed,
+        })
+    }
+    /// `time.cfl` or `DEFAULT_CFL`.
+    pub fn cfl(&self) -> f64 {
+        self.time.cfl.unwrap_or(DEFAULT_CFL)
+    }
+    /// `free_surface.criterion` or its scheme's default.
+    pub fn surface_test(&self) -> SurfaceTest {
+        self.free_surface.criterion.unwrap_or(match self.scheme {
+            SchemeKind::Isph => SurfaceTest::Density,
+            SchemeKind::Asai2012 => SurfaceTest::NeighbourCount,
+        })
+    }
 }
 
 /// Physical constants.
@@ -106,43 +135,26 @@ pub struct Ppe {
     /// aggregation multigrid, an extension; same tolerance, fewer iterations).
     #[serde(default)]
     pub preconditioner: PreconditionerKind,
-    /// The exact projection's regularisation weight ε (dimensionless, e.g. 1e-6): the
-    /// PPE operator becomes −D G + ε L, the divergence of the corrector's own gradient
-    /// plus ε times the Morris Laplacian. Needs `free_surface.air_ghosts = true`.
-    /// Absent: the Morris Laplacian (the paper's).
+    /// With `scheme = "isph"`: the fade time τ_f of the pressure memory (s, ≥ 0).
+    /// Each step the last pressure is scaled by exp(−τ_f S̄), S̄ the fluid's mean
+    /// strain rate (1/s): still water keeps its whole memory, a violent flow forgets
+    /// it within steps. Per step, whatever Δt. Absent: 0.1 s (`DEFAULT_MEMORY_FADE`);
+    /// 0 keeps the whole memory.
     #[serde(default)]
-    pub exact_projection: Option<f64>,
-    /// The incremental pressure correction (an extension; Goda 1979, van Kan 1986):
-    /// the predictor carries the last step's pressure gradient and the PPE solves for
-    /// the pressure's increment, so that a pressure balancing gravity exactly is the
-    /// scheme's fixed point. Needs `free_surface.air_ghosts = true`; not with
-    /// `exact_projection`. Default `false` (the paper's projection).
-    #[serde(default)]
-    pub incremental: bool,
-    /// With `incremental`: the fade time τ_f of the pressure memory (s, ≥ 0). Each
-    /// step the last pressure is scaled by exp(−τ_f S̄), S̄ the fluid's mean strain
-    /// rate (1/s): still water keeps its whole memory, a violent flow forgets it
-    /// within steps. Per step, whatever Δt. Absent: 0.1 s
-    /// (`DEFAULT_INCREMENTAL_FADE`); 0 keeps the whole memory.
-    #[serde(default)]
-    pub incremental_fade: Option<f64>,
-    /// How the dummy wall particles' rows enter the Morris Laplacian: `"morris"` (the
-    /// paper's, default: coupled to every neighbour) or `"neumann"` (an extension:
-    /// coupled to fluid only, fluid–dummy weights halved, so that the wall rows are a
-    /// discrete Neumann condition and the hydrostatic pressure solves the still lattice).
-    #[serde(default)]
-    pub wall_rows: WallRowsKind,
+    pub memory_fade: Option<f64>,
 }
 
-/// How the dummies' PPE rows are built, by name.
+/// The projection scheme, by name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
-pub enum WallRowsKind {
-    /// Coupled to every neighbour (Asai 2012).
+pub enum SchemeKind {
+    /// The project's scheme: the α-relaxed PPE with air ghosts, Neumann wall rows,
+    /// the incremental pressure correction and the wall guard; CFL steps by default.
     #[default]
-    Morris,
-    /// Coupled to fluid only, fluid–dummy weights halved.
-    Neumann,
+    Isph,
+    /// The paper's scheme (Asai et al. 2012): coupled wall rows, the paper's gradient
+    /// forms, the pressure projection; fixed steps by default.
+    Asai2012,
 }
 
 /// The CG preconditioner, by name.
@@ -163,20 +175,16 @@ impl Default for Ppe {
             tolerance: default_tolerance(),
             max_iterations: default_max_iter(),
             preconditioner: PreconditionerKind::Jacobi,
-            exact_projection: None,
-            incremental: false,
-            incremental_fade: None,
-            wall_rows: WallRowsKind::Morris,
+            memory_fade: None,
         }
     }
 }
 
 /// Free-surface test by name.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SurfaceTest {
     /// Neighbour count below `threshold` (the paper's test).
-    #[default]
     NeighbourCount,
     /// Kernel-summed density below `density_ratio` × the lattice density.
     Density,
@@ -186,36 +194,16 @@ pub enum SurfaceTest {
 #[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct FreeSurface {
-    /// The test: `"neighbour_count"` (default) or `"density"`.
+    /// The test: `"density"` (the default with `scheme = "isph"`) or
+    /// `"neighbour_count"` (the paper's, the default with `scheme = "asai2012"`).
     #[serde(default)]
-    pub criterion: SurfaceTest,
+    pub criterion: Option<SurfaceTest>,
     /// Neighbour-count threshold, self included (count). Default 28 in 2D, 190 in 3D.
     #[serde(default)]
     pub threshold: Option<u32>,
-    /// Density ratio of the `"density"` test (dimensionless). Default 0.9.
+    /// Density ratio of the `"density"` test (dimensionless). Default 0.95.
     #[serde(default)]
     pub density_ratio: Option<f64>,
-    /// Air ghosts over the free surface with the adjoint pressure gradient (true or
-    /// false). Default false: the paper's gradient forms (Asai 2012, Eqs. (2.14)/(2.15)).
-    #[serde(default)]
-    pub air_ghosts: Option<bool>,
-    /// The pressure the air ghosts (and the dry dummies above the waterline) carry in
-    /// the gradient: `"zero"` (default) or `"linear"` (the linear continuation through
-    /// p = 0 at the surface, with its adjoint velocity in the divergence). Needs
-    /// `air_ghosts = true`.
-    #[serde(default)]
-    pub ghost_pressure: Option<GhostPressureKind>,
-}
-
-/// The air ghosts' pressure in the gradient, by name.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum GhostPressureKind {
-    /// p = 0 (Pa); the ghost carries its parent's velocity.
-    #[default]
-    Zero,
-    /// The linear continuation through p = 0 at the surface (Pa).
-    Linear,
 }
 
 /// Turbulence model by name.
@@ -240,35 +228,44 @@ pub struct Turbulence {
     pub delta_over_h: f64,
 }
 
-/// Fickian particle shifting (Lind et al. 2012) with the velocity-scaled coefficient of
-/// Skillen et al. (2013).
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct ShiftingSettings {
-    /// Coefficient A of the shift δr = −A h |u| Δt ∇C per step (dimensionless; Skillen
-    /// et al. 2013 use 1 to 6). Default 2.
-    #[serde(default = "default_shift")]
-    pub coefficient: f64,
-}
-
-fn default_shift() -> f64 {
-    2.0
-}
-
 /// Time stepping.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Time {
     /// End time (s).
     pub end: f64,
-    /// Time step Δt (s): the fixed step, or the upper bound when `cfl` is set. Default 1e-4.
-    #[serde(default = "default_dt")]
-    pub dt: f64,
-    /// Courant number on h (dimensionless); when set, Δt adapts and α is rescaled by
-    /// (Δt/dt)². Absent = fixed Δt.
+    /// Time step Δt (s): with `"cfl"` stepping the largest step and the one `ppe.alpha`
+    /// is calibrated for (α is rescaled by (Δt/dt)² at smaller steps); with `"fixed"`
+    /// the step. Default 1e-3 with `scheme = "isph"`, 1e-4 with `"asai2012"`.
+    #[serde(default)]
+    pub dt: Option<f64>,
+    /// How Δt is chosen: `"cfl"` (the default with `scheme = "isph"`: the Courant,
+    /// viscous and body-force limits, at most `dt`) or `"fixed"` (the default with
+    /// `scheme = "asai2012"`).
+    #[serde(default)]
+    pub stepping: Option<Stepping>,
+    /// Courant number on h (dimensionless, in (0, 0.5]) of `"cfl"` stepping:
+    /// Δt ≤ cfl·h/|u|_max. Default 0.25.
     #[serde(default)]
     pub cfl: Option<f64>,
 }
+
+/// Time-step selection, by name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Stepping {
+    /// Δt = min(cfl·h/|u|_max, 0.125 h²/ν_max, 0.25 √(h/|g|), dt).
+    Cfl,
+    /// Δt = dt.
+    Fixed,
+}
+
+/// The Courant number of CFL steps when `time.cfl` is absent.
+pub const DEFAULT_CFL: f64 = 0.25;
+
+/// The largest Courant number a case may set (`time.cfl`): the wall guard keeps every
+/// particle out of the walls up to it (tests/tests/validation.rs).
+pub const MAX_CFL: f64 = 0.5;
 
 /// The tank.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
@@ -558,7 +555,7 @@ impl Default for Output {
     }
 }
 
-/// The incremental correction's memory fade time when `ppe.incremental_fade` is
+/// The pressure memory's fade time when `ppe.memory_fade` is
 /// absent (s, per step): a step forgets the fraction τ_f S̄ of the memory.
 /// Measured (ARCHITECTURE.md, "Incremental pressure correction"): at Δt = 1e-4 s the
 /// still tank's energy decays as with the whole memory, and the dam break keeps its
@@ -566,7 +563,7 @@ impl Default for Output {
 /// bursts but let the settled water stay a froth 10 % below its depth. Held per
 /// step, it keeps the still tank still at Δt = 1e-3 s too, where the same fade per
 /// unit time (0.1 s at 1e-4 s is 1 s at 1e-3 s) made its energy grow.
-pub const DEFAULT_INCREMENTAL_FADE: f64 = 0.1;
+pub const DEFAULT_MEMORY_FADE: f64 = 0.1;
 
 fn default_rho0() -> f64 {
     1000.0
@@ -591,9 +588,6 @@ fn default_cs() -> f64 {
 }
 fn default_one() -> f64 {
     1.0
-}
-fn default_dt() -> f64 {
-    1e-4
 }
 fn default_tank_name() -> String {
     "tank".into()

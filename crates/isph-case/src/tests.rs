@@ -4,16 +4,9 @@ const HYDRO: &str = include_str!("../../../cases/hydrostatic_2d.toml");
 
 #[test]
 fn shipped_cases_load_and_build() {
-    for (src, dim) in [
-        (HYDRO, 2),
-        (include_str!("../../../cases/dam_break_2d.toml"), 2),
-        (include_str!("../../../cases/hydrostatic_3d.toml"), 3),
-        (include_str!("../../../cases/bench_dam_break_2d.toml"), 2),
-        (include_str!("../../../cases/spheric_test2.toml"), 3),
-    ] {
+    for src in SHIPPED {
         let c = load_str(src, &[]).expect("shipped case is valid");
-        assert_eq!(c.dimension as usize, dim);
-        if dim == 2 {
+        if c.dimension == 2 {
             let s = c.build::<2>().unwrap();
             assert!(s.particles.n_fluid() > 0 && s.particles.n_wall() > 0);
         } else {
@@ -213,166 +206,129 @@ fn plugin_or_insert_finds_the_case_entry_or_appends_one() {
     assert!(matches!(&c.case.plugins[..], [PluginSpec::Iceoryx2(s)] if s.lockstep));
 }
 
-/// Overrides that give the paper's scheme on the shipped 2D case (no air ghosts, the
-/// Morris wall rows, the non-incremental projection), then `extra`.
-fn paper(extra: &[String]) -> Vec<String> {
-    let mut o: Vec<String> = [
-        "free_surface.air_ghosts=false",
-        "ppe.wall_rows=morris",
-        "ppe.incremental=false",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    o.extend_from_slice(extra);
-    o
+/// Every shipped case, with its text.
+const SHIPPED: [&str; 7] = [
+    HYDRO,
+    include_str!("../../../cases/dam_break_2d.toml"),
+    include_str!("../../../cases/hydrostatic_3d.toml"),
+    include_str!("../../../cases/bench_dam_break_2d.toml"),
+    include_str!("../../../cases/spheric_test2.toml"),
+    include_str!("../../../cases/zhou_1999.toml"),
+    include_str!("../../../examples/c_plugin_rigid_body/case.toml"),
+];
+
+/// Every shipped case runs the shipped scheme at CFL steps, with no scheme key in it
+/// (ARCHITECTURE.md, "The scheme").
+#[test]
+fn every_shipped_case_runs_the_shipped_scheme_at_cfl_steps() {
+    for src in SHIPPED {
+        let c = load_str(src, &[]).unwrap();
+        assert_eq!(c.scheme, SchemeKind::Isph, "{}", c.name);
+        assert!(!src.contains("scheme ="), "{}: a scheme key", c.name);
+        let p = if c.dimension == 2 {
+            let p = c.build::<2>().unwrap().params;
+            (p.scheme, p.time_stepping, p.surface_criterion)
+        } else {
+            let p = c.build::<3>().unwrap().params;
+            (p.scheme, p.time_stepping, p.surface_criterion)
+        };
+        assert_eq!(
+            p.0,
+            isph_core::Scheme::Isph {
+                memory_fade: DEFAULT_MEMORY_FADE
+            },
+            "{}",
+            c.name
+        );
+        assert!(
+            matches!(p.1, isph_core::TimeStepping::Cfl { cfl, .. } if cfl == DEFAULT_CFL),
+            "{}: {:?}",
+            c.name,
+            p.1
+        );
+        assert_eq!(
+            p.2,
+            isph_core::SurfaceCriterion::Density { ratio: 0.95 },
+            "{}",
+            c.name
+        );
+    }
 }
 
-/// The still tank ships the still-water projection, the dam break the paper's
-/// (ARCHITECTURE.md, "Which scheme a case uses").
+/// The paper's scheme is one key, with its own defaults: fixed steps of 1e-4 s and the
+/// neighbour-count surface test.
 #[test]
-fn the_still_tank_ships_the_incremental_correction_and_the_dam_break_the_papers_projection() {
-    let c = load_str(HYDRO, &[]).unwrap();
-    assert!(c.ppe.incremental && c.free_surface.air_ghosts == Some(true));
+fn the_papers_scheme_is_one_key() {
+    let src = HYDRO
+        .replace("dt = 1.0e-3", "")
+        .replace("criterion = \"density\"", "");
+    let c = load_str(&src, &["scheme=asai2012".into()]).unwrap();
     let p = c.build::<2>().unwrap().params;
-    assert_eq!(p.wall_rows, isph_core::WallRows::Neumann);
-    assert_eq!(p.incremental_fade, crate::schema::DEFAULT_INCREMENTAL_FADE);
-    let dam = include_str!("../../../cases/dam_break_2d.toml");
-    let c = load_str(dam, &[]).unwrap();
-    assert!(!c.ppe.incremental && c.free_surface.air_ghosts != Some(true));
-    let p = c.build::<2>().unwrap().params;
-    assert_eq!(p.wall_rows, isph_core::WallRows::Morris);
+    assert_eq!(p.scheme, isph_core::Scheme::Asai2012);
+    assert_eq!(p.time_stepping, isph_core::TimeStepping::Fixed { dt: 1e-4 });
+    assert_eq!(
+        p.surface_criterion,
+        isph_core::SurfaceCriterion::NeighbourCount
+    );
+    // The shipped scheme's defaults, on the same text.
+    let p = load_str(&src, &[]).unwrap().build::<2>().unwrap().params;
+    assert_eq!(
+        p.time_stepping,
+        isph_core::TimeStepping::Cfl {
+            cfl: DEFAULT_CFL,
+            dt_max: 1e-3
+        }
+    );
+    let e = load_str(HYDRO, &["scheme=sph".into()])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("sph") && e.contains("unknown variant"), "{e}");
 }
 
 #[test]
-fn exact_projection_needs_the_air_ghosts_and_a_positive_weight() {
-    let e = load_str(HYDRO, &paper(&["ppe.exact_projection=1e-2".into()]))
+fn memory_fade_applies_to_the_shipped_scheme_only_and_is_checked() {
+    let c = load_str(HYDRO, &["ppe.memory_fade=0".into()]).unwrap();
+    assert_eq!(
+        c.build::<2>().unwrap().params.scheme,
+        isph_core::Scheme::Isph { memory_fade: 0.0 }
+    );
+    let e = load_str(HYDRO, &["ppe.memory_fade=-1".into()])
         .unwrap_err()
         .to_string();
     assert!(
-        e.contains("ppe.exact_projection") && e.contains("air_ghosts"),
-        "{e}"
-    );
-    let ghosts = "free_surface.air_ghosts=true".to_string();
-    let e = load_str(
-        HYDRO,
-        &paper(&[ghosts.clone(), "ppe.exact_projection=0".into()]),
-    )
-    .unwrap_err()
-    .to_string();
-    assert!(e.contains("ppe.exact_projection"), "{e}");
-    let c = load_str(HYDRO, &paper(&[ghosts, "ppe.exact_projection=1e-2".into()])).unwrap();
-    assert_eq!(c.ppe.exact_projection, Some(1e-2));
-}
-
-#[test]
-fn incremental_correction_needs_the_air_ghosts_and_no_exact_projection() {
-    let e = load_str(HYDRO, &paper(&["ppe.incremental=true".into()]))
-        .unwrap_err()
-        .to_string();
-    assert!(
-        e.contains("ppe.incremental") && e.contains("air_ghosts"),
-        "{e}"
-    );
-    let ghosts = "free_surface.air_ghosts=true".to_string();
-    let inc = "ppe.incremental=true".to_string();
-    let e = load_str(
-        HYDRO,
-        &[
-            ghosts.clone(),
-            inc.clone(),
-            "ppe.exact_projection=1e-2".into(),
-        ],
-    )
-    .unwrap_err()
-    .to_string();
-    assert!(
-        e.contains("ppe.incremental") && e.contains("exact_projection"),
-        "{e}"
-    );
-    let c = load_str(HYDRO, &paper(&[ghosts.clone(), inc.clone()])).unwrap();
-    assert!(c.ppe.incremental);
-    assert_eq!(c.ppe.incremental_fade, None);
-    assert!(!load_str(HYDRO, &paper(&[])).unwrap().ppe.incremental);
-    // The memory fade: only with the increment, finite and non-negative.
-    let e = load_str(HYDRO, &paper(&["ppe.incremental_fade=10".into()]))
-        .unwrap_err()
-        .to_string();
-    assert!(
-        e.contains("ppe.incremental_fade") && e.contains("ppe.incremental = true"),
+        e.contains("ppe.memory_fade") && e.contains("non-negative"),
         "{e}"
     );
     let e = load_str(
         HYDRO,
-        &[
-            ghosts.clone(),
-            inc.clone(),
-            "ppe.incremental_fade=-1".into(),
-        ],
+        &["scheme=asai2012".into(), "ppe.memory_fade=0.1".into()],
     )
     .unwrap_err()
     .to_string();
-    assert!(
-        e.contains("ppe.incremental_fade") && e.contains("non-negative"),
-        "{e}"
-    );
-    let c = load_str(
-        HYDRO,
-        &paper(&[ghosts, inc, "ppe.incremental_fade=0".into()]),
-    )
-    .unwrap();
-    assert_eq!(c.ppe.incremental_fade, Some(0.0));
+    assert!(e.contains("ppe.memory_fade") && e.contains("isph"), "{e}");
 }
 
 #[test]
-fn linear_ghost_pressure_needs_the_air_ghosts() {
-    let e = load_str(
-        HYDRO,
-        &paper(&["free_surface.ghost_pressure=linear".into()]),
-    )
-    .unwrap_err()
-    .to_string();
-    assert!(
-        e.contains("free_surface.ghost_pressure") && e.contains("air_ghosts"),
-        "{e}"
-    );
-    let c = load_str(
-        HYDRO,
-        &[
-            "free_surface.air_ghosts=true".into(),
-            "free_surface.ghost_pressure=linear".into(),
-        ],
-    )
-    .unwrap();
-    assert_eq!(
-        c.build::<2>().unwrap().params.ghost_pressure,
-        isph_core::GhostPressure::Linear
-    );
-    assert_eq!(
-        load_str(HYDRO, &paper(&[]))
-            .unwrap()
-            .build::<2>()
-            .unwrap()
-            .params
-            .ghost_pressure,
-        isph_core::GhostPressure::Zero
-    );
-}
-
-#[test]
-fn wall_rows_are_chosen_by_name() {
-    let c = load_str(HYDRO, &paper(&[])).unwrap();
-    assert_eq!(
-        c.build::<2>().unwrap().params.wall_rows,
-        isph_core::WallRows::Morris
-    );
-    let c = load_str(HYDRO, &paper(&["ppe.wall_rows=neumann".into()])).unwrap();
-    assert_eq!(
-        c.build::<2>().unwrap().params.wall_rows,
-        isph_core::WallRows::Neumann
-    );
-    let e = load_str(HYDRO, &paper(&["ppe.wall_rows=mirror".into()]))
+fn courant_numbers_are_bounded_and_only_with_cfl_steps() {
+    let c = load_str(HYDRO, &["time.cfl=0.5".into()]).unwrap();
+    assert!(matches!(
+        c.build::<2>().unwrap().params.time_stepping,
+        isph_core::TimeStepping::Cfl { cfl, .. } if cfl == 0.5
+    ));
+    let e = load_str(HYDRO, &["time.cfl=0.6".into()])
         .unwrap_err()
         .to_string();
-    assert!(e.contains("mirror") || e.contains("unknown variant"), "{e}");
+    assert!(e.contains("time.cfl") && e.contains("0.5"), "{e}");
+    let e = load_str(
+        HYDRO,
+        &["time.stepping=fixed".into(), "time.cfl=0.2".into()],
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("time.cfl") && e.contains("CFL steps"), "{e}");
+    let c = load_str(HYDRO, &["time.stepping=fixed".into()]).unwrap();
+    assert_eq!(
+        c.build::<2>().unwrap().params.time_stepping,
+        isph_core::TimeStepping::Fixed { dt: 1e-3 }
+    );
 }

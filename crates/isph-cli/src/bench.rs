@@ -107,8 +107,9 @@ fn compare<const D: usize>(
     );
     let amg = "ppe.preconditioner=\"amg\"";
     let tol = "ppe.tolerance=1e-6";
+    let jacobi = "ppe.preconditioner=\"jacobi\"";
     let configs: [(&str, Vec<&str>); 4] = [
-        (&l_base, vec![]),
+        (&l_base, vec![jacobi]),
         (&l_amg, vec![amg]),
         (&l_tol, vec![amg, tol]),
         (&l_fast, vec![amg, tol, &fast_dt, &fast_alpha]),
@@ -175,7 +176,7 @@ fn compare<const D: usize>(
 fn alpha_and_dt(case: &Path, set: &[&str]) -> Result<(f64, f64)> {
     let ov: Vec<String> = set.iter().map(|s| s.to_string()).collect();
     let lc = isph_case::load_file(case, &ov).with_context(|| case.display().to_string())?;
-    Ok((lc.ppe.alpha, lc.time.dt))
+    Ok((lc.ppe.alpha, lc.dt()))
 }
 
 /// Run the standard benchmark set.

@@ -21,15 +21,16 @@ pub fn check<const D: usize>(case: &LoadedCase) -> Result<()> {
     println!("total particles {n}");
     println!("neighbour pairs {}", solver.n_pairs());
     println!("memory estimate {:.1} MiB", mem as f64 / (1024.0 * 1024.0));
+    let stepping = match setup.params.time_stepping {
+        isph_core::TimeStepping::Cfl { cfl, dt_max } => {
+            format!("CFL {cfl}, dt at most {dt_max} s")
+        }
+        isph_core::TimeStepping::Fixed { dt } => format!("fixed dt {dt} s"),
+    };
     println!(
-        "time            end {} s, dt {} s{}  ({} steps at dt)",
+        "time            end {} s, {stepping}  ({} steps at the largest dt)",
         case.time.end,
-        case.time.dt,
-        case.time
-            .cfl
-            .map(|c| format!(", CFL {c}"))
-            .unwrap_or_default(),
-        (case.time.end / case.time.dt).ceil()
+        (case.time.end / case.dt()).ceil()
     );
     println!(
         "ppe             alpha {}, tolerance {:.1e}, reference density {:.3} kg/m^3",
@@ -53,41 +54,14 @@ pub fn check<const D: usize>(case: &LoadedCase) -> Result<()> {
     Ok(())
 }
 
-/// One line naming the projection scheme a case runs (ARCHITECTURE.md, "Which scheme a
-/// case uses"): the paper's, the still-water projection, or another mix of the
-/// extensions.
+/// One line naming the projection scheme a case runs (ARCHITECTURE.md, "The scheme").
 fn projection<const D: usize>(p: &isph_core::Params<D>) -> String {
-    let neumann = p.wall_rows == isph_core::WallRows::Neumann;
-    if !p.air_ghosts && !neumann && !p.incremental && p.exact_projection.is_none() {
-        return "the paper's (non-incremental, Morris wall rows, no air ghosts)".into();
-    }
-    let mut parts = Vec::new();
-    if p.incremental {
-        parts.push(format!(
-            "incremental (memory fade {} s)",
-            p.incremental_fade
-        ));
-    } else if let Some(eps) = p.exact_projection {
-        parts.push(format!("exact (epsilon {eps})"));
-    } else {
-        parts.push("non-incremental".to_string());
-    }
-    parts.push(format!(
-        "{} wall rows",
-        if neumann { "Neumann" } else { "Morris" }
-    ));
-    parts.push(
-        if p.air_ghosts {
-            "air ghosts"
-        } else {
-            "no air ghosts"
+    match p.scheme {
+        isph_core::Scheme::Isph { memory_fade } => format!(
+            "isph: incremental (memory fade {memory_fade} s), Neumann wall rows, air ghosts, wall guard"
+        ),
+        isph_core::Scheme::Asai2012 => {
+            "asai2012: the paper's (pressure projection, coupled wall rows, no air ghosts)".into()
         }
-        .to_string(),
-    );
-    let name = if p.incremental && neumann && p.air_ghosts {
-        "still-water: "
-    } else {
-        ""
-    };
-    format!("{name}{}", parts.join(", "))
+    }
 }

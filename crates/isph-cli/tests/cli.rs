@@ -95,7 +95,9 @@ fn run_writes_probes_summary_and_frames() {
         assert!(summary.get(key).is_some(), "summary lacks {key}");
     }
     assert_eq!(summary["n_fluid"], 200);
-    assert_eq!(summary["steps"], 100);
+    // CFL steps of at most time.dt = 1e-3 s over 0.01 s.
+    let steps = summary["steps"].as_u64().unwrap();
+    assert!((10..=100).contains(&steps), "{steps} steps");
     assert_eq!(summary["probes"][1]["name"], "p_corner");
     assert_eq!(summary["probes"][1]["kind"], "pressure");
     let pvd = std::fs::read_to_string(out.join("frames.pvd")).unwrap();
@@ -117,13 +119,26 @@ fn check_prints_counts_and_memory() {
     assert!(s.contains("fluid particles 3200"), "{s}");
     assert!(s.contains("memory estimate"), "{s}");
     assert!(
-        s.contains("projection      still-water: incremental (memory fade 0.1 s)"),
+        s.contains("projection      isph: incremental (memory fade 0.1 s)"),
         "{s}"
     );
-    let o = run(&["check", "cases/dam_break_2d.toml"]);
-    assert!(o.status.success());
+    assert!(s.contains("CFL 0.25, dt at most 0.001 s"), "{s}");
+    let o = isph()
+        .args([
+            "check",
+            "cases/dam_break_2d.toml",
+            "--set",
+            "scheme=asai2012",
+            "--set",
+            "time.dt=1e-4",
+        ])
+        .current_dir(repo())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let s = String::from_utf8_lossy(&o.stdout);
-    assert!(s.contains("projection      the paper's"), "{s}");
+    assert!(s.contains("projection      asai2012: the paper's"), "{s}");
+    assert!(s.contains("fixed dt 0.0001 s"), "{s}");
 }
 
 #[test]

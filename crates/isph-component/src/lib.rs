@@ -25,7 +25,7 @@ pub use isph_core::BodyLoad;
 pub use plugin::{Inputs, ParticleView, Plugin, PluginError, PluginFactory};
 
 use isph_case::LoadedCase;
-use isph_core::{Kind, Probe, Solver, State};
+use isph_core::{Kind, Probe, ProbeKind, Solver, State};
 use nalgebra::{SVector, UnitQuaternion, Vector3};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
@@ -107,7 +107,12 @@ pub struct Outputs {
     pub steps: u64,
     /// Solver steps taken since t = 0.
     pub solver_steps: u64,
-    /// Probe values in case order, SI units.
+    /// Probe values in case order, SI units. A pressure probe reports its mean over
+    /// the solver steps of the last `do_step`, weighted by their Δt, as a pressure
+    /// sensor integrates over its sampling interval: a sample of the last sub-step
+    /// carries the step-to-step noise of the projection (ARCHITECTURE.md, "Pressure
+    /// probes"). The other probes are read at `time`. After initialization and after
+    /// `restore_state` every probe is read at `time`.
     pub probes: Vec<f64>,
     /// Load on each body of its last sub-step, the moment about the body's current
     /// reference point.
@@ -172,6 +177,11 @@ struct Inner<const D: usize> {
     /// Per body, the load (force, moment about the origin) averaged over the solver
     /// steps of the last `do_step`, weighted by their Δt: impulse / h.
     mean: Vec<BodyLoad>,
+    /// Per probe, Σ Δt·value over the solver steps of the last `do_step` (pressure
+    /// probes only).
+    probe_sum: Vec<f64>,
+    /// The time those sums span (s); 0 when the probes are to be read at `time`.
+    probe_span: f64,
 }
 
 enum Sim {
@@ -268,10 +278,12 @@ impl<const D: usize> Inner<D> {
         Ok((
             Self {
                 solver,
-                probes: setup.probes,
                 backup,
                 local,
                 mean: vec![BodyLoad::default(); bodies.len()],
+                probe_sum: vec![0.0; setup.probes.len()],
+                probe_span: 0.0,
+                probes: setup.probes,
             },
             bodies,
             probes,
@@ -331,19 +343,24 @@ impl<const D: usize> Inner<D> {
         let tol = 1e-9 * h;
         let mut rep = StepReport::default();
         self.mean.iter_mut().for_each(|m| *m = BodyLoad::default());
+        self.probe_sum.iter_mut().for_each(|m| *m = 0.0);
+        self.probe_span = 0.0;
+        // The sub-steps are chosen from the time elapsed in this call, never from the
+        // caller's t: an FMI master's k·h and the component's own summed clock differ
+        // in the last bit, and with CFL steps that ulp would change the last sub-step
+        // and with it every later digit (`align_time` snaps the clock at the end).
         let mut span = 0.0;
         loop {
-            let now = self.solver.time();
-            if now >= end - tol {
+            let rem = h - span;
+            if rem <= tol {
                 break;
             }
-            self.place_bodies(poses, now - t)?;
+            self.place_bodies(poses, span)?;
             // Reach the coupling point in steps of about the solver's own size: when
             // what is left is between one and two of its steps, take it in two halves
             // rather than a full step and a sliver.
             // (Δt never exceeds the reference step, so far from the point the solver's
             // own Δt, an O(N) scan with CFL steps, need not be asked for.)
-            let rem = end - now;
             let near = rem < 2.0 * self.solver.params().time_stepping.dt_ref();
             let limit = match near.then(|| self.solver.next_dt()) {
                 Some(next) if rem > next * (1.0 + 1e-6) && rem < 2.0 * next => 0.5 * rem,
@@ -356,6 +373,11 @@ impl<const D: usize> Inner<D> {
                     m.moment[k] += r.dt * l.moment[k];
                 }
             }
+            for (m, pr) in self.probe_sum.iter_mut().zip(&self.probes) {
+                if matches!(pr.kind, ProbeKind::Pressure { .. }) {
+                    *m += r.dt * self.solver.probe_value(&pr.kind);
+                }
+            }
             span += r.dt;
             rep.substeps += 1;
             rep.cg_iterations += r.cg_iterations as u64;
@@ -364,6 +386,7 @@ impl<const D: usize> Inner<D> {
             rep.n_free_surface = r.n_free_surface as u32;
             rep.max_speed = r.max_speed;
         }
+        self.probe_span = span;
         if span > 0.0 {
             for m in &mut self.mean {
                 m.force.iter_mut().for_each(|f| *f /= span);
@@ -381,6 +404,13 @@ impl<const D: usize> Inner<D> {
         out.solver_steps = self.solver.state().step;
         out.probes.resize(self.probes.len(), 0.0);
         self.solver.evaluate_probes(&self.probes, &mut out.probes);
+        if self.probe_span > 0.0 {
+            for ((o, pr), m) in out.probes.iter_mut().zip(&self.probes).zip(&self.probe_sum) {
+                if matches!(pr.kind, ProbeKind::Pressure { .. }) {
+                    *o = m / self.probe_span;
+                }
+            }
+        }
         let loads = &self.solver.state().loads;
         out.loads.clear();
         out.loads
@@ -399,6 +429,7 @@ impl<const D: usize> Inner<D> {
     /// After a restore the step's mean is not known: take the restored last load.
     fn reset_mean(&mut self) {
         self.mean.clone_from(&self.solver.state().loads);
+        self.probe_span = 0.0;
     }
 
     fn free_surface(&self) -> impl Iterator<Item = (Vector3<f64>, Vector3<f64>)> + '_ {

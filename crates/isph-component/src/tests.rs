@@ -54,16 +54,26 @@ fn hydrostatic_wall_force_is_rho_g_h2_over_2() {
 #[test]
 fn mean_loads_are_the_dt_weighted_mean_of_the_sub_step_loads() {
     // One component couples every 20 solver steps, the other every step: the mean
-    // load of the first is the Δt-weighted mean of the second's sub-step loads.
-    let mut coarse = dam(&["particles.d0=0.02"]);
-    let mut fine = dam(&["particles.d0=0.02"]);
+    // load of the first is the Δt-weighted mean of the second's sub-step loads (fixed
+    // steps of 1e-4 s, so that both take the same ones). The same for the pressure
+    // probe, here moved under the column.
+    let set = [
+        "particles.d0=0.02",
+        "time.stepping=fixed",
+        "time.dt=1e-4",
+        "probes.1.position=[0.05, 0.01]",
+    ];
+    let mut coarse = dam(&set);
+    let mut fine = dam(&set);
     let left = coarse.body_index("tank.left").unwrap();
+    let probe = coarse.probe_index("p_corner").unwrap();
     assert_eq!(coarse.outputs().mean_loads[left], BodyLoad::default());
     for _ in 0..3 {
         coarse.do_step(coarse.time(), 20e-4).unwrap();
-        let (mut f, mut m) = ([0.0; 3], 0.0);
+        let (mut f, mut m, mut p) = ([0.0; 3], 0.0, 0.0);
         for _ in 0..20 {
             fine.do_step(fine.time(), 1e-4).unwrap();
+            p += fine.outputs().probes[probe] / 20.0;
             let l = fine.outputs().loads[left];
             let one = fine.outputs().mean_loads[left];
             assert!(
@@ -88,6 +98,11 @@ fn mean_loads_are_the_dt_weighted_mean_of_the_sub_step_loads() {
             );
         }
         assert!((mean.moment[2] - m).abs() <= 1e-9 * m.abs().max(1.0));
+        let pc = coarse.outputs().probes[probe];
+        assert!(
+            (pc - p).abs() <= 1e-9 * p.abs() && p > 1000.0,
+            "pressure probe: {pc} vs the sub-steps' mean {p}"
+        );
         assert!(
             mean.force[0] < 0.0,
             "the column pushes the left wall outwards"
@@ -167,14 +182,10 @@ fn restored_run_continues_bit_identically() {
     restored_run_continues(&[]);
 }
 
-/// The incremental correction carries its pressure memory and α part in the state.
+/// The paper's scheme (no pressure memory) restores as well.
 #[test]
-fn restored_incremental_run_continues_bit_identically() {
-    restored_run_continues(&[
-        "free_surface.air_ghosts=true",
-        "ppe.wall_rows=neumann",
-        "ppe.incremental=true",
-    ]);
+fn restored_run_of_the_papers_scheme_continues_bit_identically() {
+    restored_run_continues(&["scheme=asai2012", "time.dt=1e-4"]);
 }
 
 fn restored_run_continues(extra: &[&str]) {

@@ -178,8 +178,9 @@ impl<const D: usize> AirGhosts<D> {
                 // of the water's surface: counted, it tilts the normal of the particles
                 // where the surface meets the wall away from it, and that tilt gave the
                 // surface rows next to the side walls a static instability
-                // (ARCHITECTURE.md, "Known problems": σ 2.97 → 2.13 1/s at d0 = 0.02).
-                if inp.kind[j] == Kind::Wall && inp.free_surface[j] {
+                // (docs/research/2026-12-21-architecture-record.md: σ 2.97 → 2.13 1/s at d0 = 0.02).
+                // Nor is a dummy out of the PPE (a dry one at the kernel's edge).
+                if inp.kind[j] == Kind::Wall && (inp.free_surface[j] || !inp.active[j]) {
                     continue;
                 }
                 gc += (inp.volume * nl.grad[k]) * (pos[i] - pos[j]);

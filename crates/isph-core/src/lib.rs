@@ -29,8 +29,7 @@ pub mod solver;
 pub use error::SolverError;
 pub use kernel::QuinticSpline;
 pub use params::{
-    Aabb, CgParams, GhostPressure, Params, Preconditioner, Shifting, Smagorinsky, SurfaceCriterion,
-    TimeStepping, WallRows,
+    Aabb, CgParams, Params, Preconditioner, Scheme, Smagorinsky, SurfaceCriterion, TimeStepping,
 };
 pub use particles::{Kind, Particles, NO_BODY};
 pub use probes::{Probe, ProbeKind};

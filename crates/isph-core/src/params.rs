@@ -70,16 +70,6 @@ pub struct Smagorinsky {
     pub delta: f64,
 }
 
-/// Fickian particle shifting (Xu, Stansby & Laurence 2009; Lind et al. 2012): after
-/// each step a fluid particle moves by δr = −A h |u_i| Δt ∇C_i (Skillen et al. 2013;
-/// capped at 0.1 d0), tangential only in the free-surface region, and its velocity is
-/// corrected by δr·∇u.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Shifting {
-    /// Dimensionless coefficient A of the diffusion coefficient A h |u| Δt.
-    pub coefficient: f64,
-}
-
 /// Preconditioner of the PPE's conjugate gradient.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Preconditioner {
@@ -101,41 +91,66 @@ pub struct CgParams {
     pub preconditioner: Preconditioner,
 }
 
-/// How the dummy wall particles' rows enter the Morris Laplacian (Asai 2012,
-/// Eq. (2.21)) of the PPE (ARCHITECTURE.md, "Wall rows").
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum WallRows {
-    /// The paper's: a dummy is a PPE unknown coupled to every neighbour, fluid and
-    /// dummy alike.
-    #[default]
-    Morris,
-    /// A dummy's row couples to fluid (and air ghosts) only, and the fluid–dummy
-    /// coefficients are halved in both rows: with zero-velocity dummies in the
-    /// difference divergence, the dummy row is then a discrete Neumann condition,
-    /// p_d − p_f = (ρ0/Δt)(u*_f − u_d)·(x_d − x_f) in the mean, and the hydrostatic
-    /// pressure solves every row of the still lattice (the paper's rows leave the
-    /// fluid's pressure gradient about 10 % short: part of the wall flux leaks along
-    /// the dummy layers to the air above the waterline).
-    Neumann,
+/// The projection scheme (ARCHITECTURE.md, "The scheme").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Scheme {
+    /// The shipped scheme: the α-relaxed PPE of Asai et al. (2012, Eq. (3.9)) with
+    /// - air ghosts over the free surface and the adjoint pressure gradient
+    ///   (`crate::ghosts`; ARCHITECTURE.md, "Air ghosts");
+    /// - Neumann wall rows: a dummy's row couples to the fluid only and the
+    ///   fluid–dummy coefficients are halved in both rows, so that with zero-velocity
+    ///   dummies the row is a discrete Neumann condition,
+    ///   p_d − p_f = (ρ0/Δt)(u*_f − u_d)·(x_d − x_f) in the mean, and the hydrostatic
+    ///   pressure solves every row of the still lattice (ARCHITECTURE.md, "Wall rows");
+    /// - the incremental pressure correction (Goda 1979; van Kan 1986): the predictor
+    ///   carries the last step's pressure gradient and the PPE solves for the
+    ///   increment, so that a pressure balancing the forces exactly is the scheme's
+    ///   fixed point; the α part only displaces the particles (ARCHITECTURE.md,
+    ///   "Incremental pressure correction");
+    /// - the wall guard (`WALL_GUARD_DISTANCE`): no particle ends a step within a
+    ///   quarter spacing of a wall's surface line; the guard shifts the position and
+    ///   leaves the velocity to the next projection.
+    Isph {
+        /// The fade of the pressure memory τ_f (s, ≥ 0): each step the memory p^n is
+        /// scaled by exp(−τ_f S̄), S̄ the fluid's mean strain rate (1/s; Violeau &
+        /// Issa 2007). Still water (S̄ → 0) keeps its whole memory and its fixed
+        /// point; a violent flow forgets it within steps, which stops the memory from
+        /// carrying pressure modes that the increment cannot correct. The fade is per
+        /// step, whatever Δt: what it forgets the next PPE puts back with the Morris
+        /// Laplacian's error, and a fade per unit time made that loop grow at large
+        /// Δt. 0 keeps the whole memory.
+        memory_fade: f64,
+    },
+    /// The paper's scheme (Asai et al. 2012), for reproducing it: dummies coupled to
+    /// every neighbour in the Morris Laplacian, the paper's gradient forms
+    /// (Eqs. (2.14)/(2.15)) with p = 0 at the free surface, the pressure projection.
+    Asai2012,
 }
 
-/// The pressure that the air ghosts and the dry dummies above the waterline carry in
-/// the corrector's gradient, and with it the velocity they carry in the PPE's
-/// divergence (its adjoint, so that G = −Dᵀ still holds; ARCHITECTURE.md, "Linear
-/// ghost pressure").
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum GhostPressure {
-    /// p = 0; a ghost carries its parent's velocity (and its share of the gradient
-    /// goes to the parent).
-    #[default]
-    Zero,
-    /// The linear continuation through p = 0 at the surface, d0/2 outside the surface
-    /// particles, along the pair's line (the ghost-fluid extrapolation the Morris
-    /// Laplacian already uses): seen from particle i, p_g = −p_i (1 − θ)/θ, and in the
-    /// divergence u_g = u_i (1 − θ)/θ. Then the hydrostatic pressure balances gravity
-    /// in the surface rows too, and with the exact projection the still lattice is the
-    /// scheme's equilibrium.
-    Linear,
+impl Scheme {
+    /// Air ghosts and the adjoint gradient (`Isph`).
+    pub fn air_ghosts(&self) -> bool {
+        matches!(self, Scheme::Isph { .. })
+    }
+    /// The incremental pressure correction (`Isph`).
+    pub fn incremental(&self) -> bool {
+        matches!(self, Scheme::Isph { .. })
+    }
+    /// The Neumann wall rows (`Isph`); otherwise the paper's coupled rows.
+    pub fn neumann_walls(&self) -> bool {
+        matches!(self, Scheme::Isph { .. })
+    }
+    /// The wall guard (`Isph`).
+    pub fn wall_guard(&self) -> bool {
+        matches!(self, Scheme::Isph { .. })
+    }
+    /// The memory fade τ_f (s); 0 for the paper's scheme, which has no memory.
+    pub fn memory_fade(&self) -> f64 {
+        match self {
+            Scheme::Isph { memory_fade } => *memory_fade,
+            Scheme::Asai2012 => 0.0,
+        }
+    }
 }
 
 /// All parameters of a run.
@@ -159,46 +174,14 @@ pub struct Params<const D: usize> {
     pub surface_threshold: u32,
     /// Which free-surface test is used.
     pub surface_criterion: SurfaceCriterion,
-    /// Air ghosts over the free surface with the adjoint pressure gradient
-    /// (`crate::ghosts`; ARCHITECTURE.md, "Air ghosts"); `false` is the paper's
-    /// gradient forms (Asai 2012, Eqs. (2.14)/(2.15)).
-    pub air_ghosts: bool,
-    /// The exact projection (`Some(ε)`, needs `air_ghosts`): the PPE operator is
-    /// −D G + ε L, the divergence of the corrector's own gradient (matrix-free) plus ε
-    /// times the Morris Laplacian L (Asai 2012, Eq. (2.21)) as a regulariser of the
-    /// dummy pressures that G does not see (ARCHITECTURE.md, "Exact projection").
-    /// `None` is the Morris Laplacian (the paper's).
-    pub exact_projection: Option<f64>,
-    /// The incremental pressure correction (Goda 1979; van Kan 1986; needs
-    /// `air_ghosts`, not with `exact_projection`): the predictor's velocity carries the
-    /// last step's pressure gradient and the PPE solves for the pressure increment, so
-    /// the scheme's fixed point is a pressure whose corrector gradient balances the
-    /// forces exactly (ARCHITECTURE.md, "Incremental pressure correction"). `false` is
-    /// the paper's pressure (non-incremental) projection.
-    pub incremental: bool,
-    /// The fade of the incremental correction's pressure memory τ_f (s, ≥ 0): each
-    /// step the memory p^n is scaled by exp(−τ_f S̄), S̄ the mean strain rate of the
-    /// fluid (1/s; Violeau & Issa 2007). Still water (S̄ → 0) keeps its whole memory
-    /// and its fixed point; a violent flow forgets it within steps, which stops the
-    /// memory from carrying pressure modes that the increment cannot correct
-    /// (ARCHITECTURE.md, "Incremental pressure correction"). The fade is per step,
-    /// whatever Δt: what it forgets the next PPE puts back with the Morris Laplacian's
-    /// error, and a fade per unit time (τ_f ∝ Δt) made that loop grow at large Δt.
-    /// 0 keeps the whole memory. Only used with `incremental`.
-    pub incremental_fade: f64,
-    /// How the dummy wall particles' rows enter the Morris Laplacian of the PPE.
-    pub wall_rows: WallRows,
-    /// The pressure of the air ghosts and the dry dummies in the gradient (with
-    /// `air_ghosts`).
-    pub ghost_pressure: GhostPressure,
+    /// The projection scheme.
+    pub scheme: Scheme,
     /// Time step selection.
     pub time_stepping: TimeStepping,
     /// Linear solver settings.
     pub cg: CgParams,
     /// Eddy viscosity; `None` is laminar.
     pub sps: Option<Smagorinsky>,
-    /// Particle shifting; `None` is off (the paper's scheme).
-    pub shifting: Option<Shifting>,
     /// Morris regularisation η² as a fraction of h² (0.01 in Morris et al. 1997).
     pub eta2_over_h2: f64,
     /// The computational domain; a particle leaving it is an error.
@@ -245,46 +228,11 @@ impl<const D: usize> Params<D> {
             pos(s.cs, "smagorinsky cs")?;
             pos(s.delta, "smagorinsky delta")?;
         }
-        if let Some(sh) = self.shifting {
-            if !(sh.coefficient.is_finite() && sh.coefficient >= 0.0) {
-                return Err(format!(
-                    "shifting coefficient must be ≥ 0, got {}",
-                    sh.coefficient
-                ));
-            }
-        }
-        if let Some(eps) = self.exact_projection {
-            if !(eps.is_finite() && eps > 0.0) {
-                return Err(format!(
-                    "exact projection regularisation must be positive and finite, got {eps}"
-                ));
-            }
-            if !self.air_ghosts {
-                return Err(
-                    "the exact projection needs the air ghosts (free_surface.air_ghosts = true)"
-                        .into(),
-                );
-            }
-        }
-        if !(self.incremental_fade.is_finite() && self.incremental_fade >= 0.0) {
+        let fade = self.scheme.memory_fade();
+        if !(fade.is_finite() && fade >= 0.0) {
             return Err(format!(
-                "the incremental memory fade time must be finite and non-negative, got {}",
-                self.incremental_fade
+                "the incremental memory fade time must be finite and non-negative, got {fade}"
             ));
-        }
-        if self.incremental {
-            if !self.air_ghosts {
-                return Err(
-                    "the incremental pressure correction needs the air ghosts (free_surface.air_ghosts = true)"
-                        .into(),
-                );
-            }
-            if self.exact_projection.is_some() {
-                return Err(
-                    "the incremental pressure correction and the exact projection exclude each other"
-                        .into(),
-                );
-            }
         }
         if self.cg.max_iterations == 0 {
             return Err("cg max_iterations must be at least 1".into());

@@ -133,7 +133,7 @@ impl<const D: usize> Solver<D> {
         let mut a = [[0.0; 4]; 4];
         let mut b = [0.0; 4];
         let mut wsum = 0.0;
-        let no_tension = self.params().air_ghosts;
+        let no_tension = self.params().scheme.air_ghosts();
         for i in 0..p.len() {
             if p.kind[i] != Kind::Fluid {
                 continue;

@@ -3,7 +3,7 @@
 use crate::error::SolverError;
 use crate::kernel::QuinticSpline;
 use crate::neighbours::{par_rows_mut, Grid, NeighbourList};
-use crate::params::{GhostPressure, Params, SurfaceCriterion, TimeStepping, WallRows};
+use crate::params::{Params, SurfaceCriterion, TimeStepping};
 use crate::particles::{Kind, Particles};
 use crate::pcg::{self, CsrMatrix, PcgScratch};
 use nalgebra::SVector;
@@ -129,7 +129,6 @@ struct Scratch<const D: usize> {
     pcg_bench: Vec<f64>,
     air: crate::ghosts::AirGhosts<D>,
     ghost_grad: Vec<SVector<f64, D>>,
-    op_grad: Vec<SVector<f64, D>>,
     rhs_alpha: Vec<f64>,
     x_alpha: Vec<f64>,
     air_owner: Vec<u32>,
@@ -138,6 +137,8 @@ struct Scratch<const D: usize> {
     /// Per-particle strain rate |S| for the incremental memory's fade (1/s).
     strain: Vec<f64>,
     disp_alpha: Vec<SVector<f64, D>>,
+    /// The wall guard's position shift of this step (`Solver::wall_guard`).
+    guard_shift: Vec<SVector<f64, D>>,
 }
 
 /// Smallest fraction θ of a particle–air pair that lies in the fluid
@@ -146,74 +147,20 @@ struct Scratch<const D: usize> {
 const THETA_MIN: f64 = 0.1;
 
 /// How the gradient and the divergence close over the free surface with the air
-/// ghosts (`GhostPressure`). With `linear`, a ghost g or a dry dummy j above the
-/// waterline, seen from particle i across the surface of its owner a (the ghost's
-/// parent, the dummy's `air_owner`), has the pressure −p_i c and the velocity u_i c,
-/// c = (1 − θ)/θ, θ the fraction of the pair's line inside the surface d0/2 outside a
-/// (the same θ as the Morris rows' ghost-fluid weight 1/θ); G and D stay adjoint.
+/// ghosts: a ghost carries p = 0 and its parent's velocity, and its share of the
+/// gradient goes to the parent, so that G = −Dᵀ holds (crate::ghosts).
 #[derive(Clone, Copy)]
 struct SurfaceClosure<'a, const D: usize> {
-    linear: bool,
     half_d0: f64,
     air: &'a crate::ghosts::AirGhosts<D>,
-    air_owner: &'a [u32],
 }
 
 impl<const D: usize> SurfaceClosure<'_, D> {
-    /// (1 − θ)/θ for the pair from particle i to the point y outside the surface of
-    /// owner a; 0 where the pair does not point out of it.
-    fn factor(&self, pos: &[SVector<f64, D>], i: usize, y: &SVector<f64, D>, a: usize) -> f64 {
-        let nh = self.air.normal[a];
-        let den = nh.dot(&(y - pos[i]));
-        if den <= 0.0 {
-            return 0.0;
-        }
-        let theta = (nh.dot(&pos[a]) + self.half_d0 - nh.dot(&pos[i])) / den;
-        1.0 / theta.clamp(THETA_MIN, 1.0) - 1.0
-    }
-
-    /// c for ghost g seen from particle i (0 without `linear`).
-    fn ghost(&self, pos: &[SVector<f64, D>], i: usize, g: usize) -> f64 {
-        match self.air.parent[g] {
-            _ if !self.linear => 0.0,
-            u32::MAX => 0.0,
-            a => self.factor(pos, i, &self.air.pos[g], a as usize),
-        }
-    }
-
-    /// Whether particle j is a dry dummy with an owner, whose pressure and velocity
-    /// the closure sets (only with `linear`).
-    fn is_dry(&self, j: usize) -> bool {
-        self.linear && self.air_owner.get(j).is_some_and(|&a| a != u32::MAX)
-    }
-
-    /// c for the dry dummy j seen from particle i (`is_dry(j)`).
-    fn dry(&self, pos: &[SVector<f64, D>], i: usize, j: usize) -> f64 {
-        self.factor(pos, i, &pos[j], self.air_owner[j] as usize)
-    }
-
     /// Whether wall particle k is across the free surface from ghost g's parent
     /// (`AirGhosts::across_surface`): then k's row sees the ghost move with the wall
     /// and k's pressure is left out of the ghost's share, so G = −Dᵀ holds.
     fn wall_across(&self, pos: &[SVector<f64, D>], kind: &[Kind], g: usize, k: usize) -> bool {
         kind[k] == Kind::Wall && self.air.across_surface(g, pos, k, self.half_d0)
-    }
-
-    /// The pressure of neighbour j seen from fluid particle i of pressure `pi` in the
-    /// adjoint gradient: a dry dummy's continuation −p_i c (linear closure), else `pk(j)`.
-    fn neighbour_pressure(
-        &self,
-        pos: &[SVector<f64, D>],
-        i: usize,
-        j: usize,
-        pi: f64,
-        pk: &impl Fn(usize) -> f64,
-    ) -> f64 {
-        if self.is_dry(j) {
-            -pi * self.dry(pos, i, j)
-        } else {
-            pk(j)
-        }
     }
 }
 
@@ -246,6 +193,11 @@ pub struct Solver<const D: usize> {
     /// position. The air ghosts sit on this lattice (crate::ghosts).
     lattice_origin: SVector<f64, D>,
 }
+
+/// The wall guard's distance to a dummy particle, in units of d0
+/// (`Scheme::wall_guard`): a quarter spacing from the wall's surface line, on the
+/// fluid's side; the surface line lies half a spacing before the first dummy row.
+pub const WALL_GUARD_DISTANCE: f64 = 0.75;
 
 /// Kernel-summed density of a full-support particle of the initial square/cubic lattice
 /// (spec §4.3): the reference density of the α-term.
@@ -448,7 +400,7 @@ impl<const D: usize> Solver<D> {
         self.sort_and_search()?;
         let t1 = std::time::Instant::now();
         let (mut n_unknowns, n_fs) = self.densities_and_flags();
-        if self.params.air_ghosts {
+        if self.params.scheme.air_ghosts() {
             self.build_air_ghosts();
             n_unknowns -= self.release_isolated();
         }
@@ -456,7 +408,7 @@ impl<const D: usize> Solver<D> {
         let nu_t_max = self.scratch.nu_t.iter().copied().fold(0.0, f64::max);
         self.predictor(dt);
         self.find_air_owners();
-        if self.params.incremental {
+        if self.params.scheme.incremental() {
             self.incremental_source(dt);
         }
         self.assemble(dt, alpha);
@@ -630,10 +582,10 @@ impl<const D: usize> Solver<D> {
         // a floating pressure (ARCHITECTURE.md, "walls and the free surface").
         // Dummies with no fluid within 3h ("dry") are excluded from the PPE (spec §5.2 (b)).
         let criterion = self.params.surface_criterion;
-        let ghosts = self.params.air_ghosts;
+        let ghosts = self.params.scheme.air_ghosts();
         let rho = &p.rho;
         let rref = self.rho_ref;
-        let neumann = self.params.wall_rows == WallRows::Neumann;
+        let neumann = self.params.scheme.neumann_walls();
         let v = self.params.volume();
         sc.active
             .par_iter_mut()
@@ -828,7 +780,7 @@ impl<const D: usize> Solver<D> {
         let nl = &sc.nl;
         let active = &sc.active;
         let free_surface = &p.free_surface;
-        let ghosts = self.params.air_ghosts;
+        let ghosts = self.params.scheme.air_ghosts();
         sc.air_owner.resize(n, u32::MAX);
         if ghosts {
             sc.air_owner.par_iter_mut().enumerate().for_each(|(j, o)| {
@@ -871,7 +823,7 @@ impl<const D: usize> Solver<D> {
         // particle puts a rough field into G p^n, which the Morris PPE corrects least
         // (the coarse dam break then bursts again). The sum runs in particle order, so
         // that the result does not depend on the thread count.
-        let fade = if self.params.incremental_fade > 0.0 {
+        let fade = if self.params.scheme.memory_fade() > 0.0 {
             let nl = &sc.nl;
             sc.strain.resize(n, 0.0);
             sc.strain.par_iter_mut().enumerate().for_each(|(i, s)| {
@@ -883,7 +835,7 @@ impl<const D: usize> Solver<D> {
             });
             let n_fluid = p.kind.iter().filter(|k| **k == Kind::Fluid).count();
             let s_mean = sc.strain.iter().sum::<f64>() / n_fluid.max(1) as f64;
-            (-self.params.incremental_fade * s_mean).exp()
+            (-self.params.scheme.memory_fade() * s_mean).exp()
         } else {
             1.0
         };
@@ -894,10 +846,8 @@ impl<const D: usize> Solver<D> {
             .enumerate()
             .for_each(|(i, pp)| *pp = if active[i] { fade * p.p[i] } else { 0.0 });
         let closure = SurfaceClosure {
-            linear: self.params.ghost_pressure == GhostPressure::Linear,
             half_d0: 0.5 * self.params.d0,
             air: &sc.air,
-            air_owner: &sc.air_owner,
         };
         sc.u_src.resize(n, SVector::zeros());
         let pr = &sc.p_prev;
@@ -931,24 +881,19 @@ impl<const D: usize> Solver<D> {
         let excluded = &sc.excluded;
         // The incremental correction's source is the divergence of u* less the last
         // pressure's push (`incremental_source`).
-        let u_star = if self.params.incremental {
+        let u_star = if self.params.scheme.incremental() {
             &sc.u_src
         } else {
             &sc.u_star
         };
         let free_surface = &p.free_surface;
-        let ghosts = self.params.air_ghosts;
+        let ghosts = self.params.scheme.air_ghosts();
         let air = &sc.air;
-        let split = self.params.exact_projection.is_some() || self.params.incremental;
-        let neumann = self.params.wall_rows == WallRows::Neumann;
+        let split = self.params.scheme.incremental();
+        let neumann = self.params.scheme.neumann_walls();
         let half_d0 = 0.5 * self.params.d0;
         let air_owner = &sc.air_owner;
-        let closure = SurfaceClosure {
-            linear: ghosts && self.params.ghost_pressure == GhostPressure::Linear,
-            half_d0,
-            air,
-            air_owner,
-        };
+        let closure = SurfaceClosure { half_d0, air };
         // Dirichlet p = 0 at the free surface, not at the air point (Gibou et al. 2002,
         // the ghost-fluid method): with the surface half a spacing outside its owner
         // (a surface particle a, outward normal n̂), the pair from row i to the air point
@@ -964,7 +909,7 @@ impl<const D: usize> Solver<D> {
             let theta = (nh.dot(&p.pos[a]) + half_d0 - nh.dot(&p.pos[i])) / den;
             1.0 / theta.clamp(THETA_MIN, 1.0)
         };
-        // Weight of the pair (i, j) in the Morris Laplacian (WallRows).
+        // Weight of the pair (i, j) in the Morris Laplacian (`Scheme::neumann_walls`).
         let pair_scale = |i: usize, j: usize| -> f64 {
             let mut s = match (neumann, p.kind[i], p.kind[j]) {
                 (true, Kind::Wall, Kind::Wall) => 0.0,
@@ -999,12 +944,7 @@ impl<const D: usize> Solver<D> {
                     let r2 = x.norm_squared();
                     let g = nl.grad[k];
                     // Asai 2012, Eq. (2.18): ⟨∇·u⟩_i = Σ V_j (u_j − u_i)·∇_iW_ij.
-                    let uj = if closure.is_dry(j) {
-                        u_star[i] * closure.dry(&p.pos, i, j)
-                    } else {
-                        u_star[j]
-                    };
-                    div += v * (uj - u_star[i]).dot(&x) * g;
+                    div += v * (u_star[j] - u_star[i]).dot(&x) * g;
                     if !excluded[j] {
                         // Eq. (2.21): coefficient of (p_i − p_j) is 2 V_j (r·∇W)/(r²+η²).
                         diag -= pair_scale(i, j) * 2.0 * v * g * r2 / (r2 + eta2);
@@ -1025,7 +965,6 @@ impl<const D: usize> Solver<D> {
                         let uj = match air.parent[g] {
                             _ if closure.wall_across(&p.pos, &p.kind, g, i) => u_star[i],
                             u32::MAX => SVector::zeros(),
-                            _ if closure.linear => u_star[i] * closure.ghost(&p.pos, i, g),
                             par => u_star[par as usize],
                         };
                         div += v * (uj - u_star[i]).dot(&x) * f;
@@ -1051,10 +990,8 @@ impl<const D: usize> Solver<D> {
                 let deficit = if truncated { deficit.min(0.0) } else { deficit };
                 let relax = alpha * deficit / (dt * dt);
                 if split {
-                    // The exact projection solves the divergence part with −D G and
-                    // the α part with the Morris Laplacian; the incremental correction
-                    // solves the α part whole and the divergence part as an increment
-                    // (`solve_ppe`).
+                    // The incremental correction solves the α part whole and the
+                    // divergence part as an increment (`solve_ppe`).
                     *b = -rho0 / dt * div;
                     *ba = -relax;
                 } else {
@@ -1119,7 +1056,7 @@ impl<const D: usize> Solver<D> {
         let p = &self.state.particles;
         let n = p.len();
         sc.x.resize(n, 0.0);
-        let incremental = self.params.incremental;
+        let incremental = self.params.scheme.incremental();
         sc.x.par_iter_mut().enumerate().for_each(|(i, x)| {
             // The increment starts from zero (its size is this step's change).
             *x = if sc.active[i] && !incremental {
@@ -1161,23 +1098,16 @@ impl<const D: usize> Solver<D> {
             residual: r.residual,
             tolerance,
         };
-        // The α part of the split schemes, on the Morris Laplacian. With the increment
-        // it is solved whole each step, warm-started from the last one: its source is a
-        // density error, not a divergence, and carried from step to step it would
-        // integrate that error (an integral controller on the density). With the exact
-        // projection it starts from zero: −D G (whose near-null modes ε L only just
-        // pins) would amplify the part of it outside the range of D by 1/ε. (A zero
-        // source, the common case, returns x = 0 at once.)
+        // The α part of the incremental scheme, on the Morris Laplacian, solved whole
+        // each step, warm-started from the last one: its source is a density error, not
+        // a divergence, and carried from step to step it would integrate that error (an
+        // integral controller on the density). (A zero source returns x = 0 at once.)
         let mut amg = amg;
         let mut alpha_iterations = 0;
-        if incremental || self.params.exact_projection.is_some() {
+        if incremental {
             sc.x_alpha.resize(n, 0.0);
             sc.x_alpha.par_iter_mut().enumerate().for_each(|(i, x)| {
-                *x = if incremental && sc.active[i] {
-                    p.p_alpha[i]
-                } else {
-                    0.0
-                };
+                *x = if sc.active[i] { p.p_alpha[i] } else { 0.0 };
             });
             let ra = pcg::solve(
                 &a,
@@ -1193,26 +1123,8 @@ impl<const D: usize> Solver<D> {
             }
             alpha_iterations = ra.iterations;
         }
-        let res = match self.params.exact_projection {
-            None if incremental => {
-                let mut rd = pcg::solve(
-                    &a,
-                    &sc.rhs,
-                    &mut sc.x,
-                    self.params.cg.tolerance,
-                    self.params.cg.max_iterations,
-                    &mut sc.pcg,
-                    amg,
-                );
-                // p^{n+1} = p^n (its divergence part) + δp + this step's α part.
-                sc.x.par_iter_mut()
-                    .zip(sc.x_alpha.par_iter())
-                    .zip(sc.p_prev.par_iter())
-                    .for_each(|((x, xa), pp)| *x += xa + pp);
-                rd.iterations += alpha_iterations;
-                rd
-            }
-            None => pcg::solve(
+        let res = if incremental {
+            let mut rd = pcg::solve(
                 &a,
                 &sc.rhs,
                 &mut sc.x,
@@ -1220,43 +1132,24 @@ impl<const D: usize> Solver<D> {
                 self.params.cg.max_iterations,
                 &mut sc.pcg,
                 amg,
-            ),
-            Some(eps) => {
-                // The divergence part on −D G + ε L, warm-started from the last
-                // pressure less this step's α part.
-                sc.x.par_iter_mut()
-                    .zip(sc.x_alpha.par_iter())
-                    .for_each(|(x, xa)| *x -= xa);
-                let v = self.params.volume();
-                let (nl, active) = (&sc.nl, &sc.active);
-                let closure = SurfaceClosure {
-                    linear: self.params.ghost_pressure == GhostPressure::Linear,
-                    half_d0: 0.5 * self.params.d0,
-                    air: &sc.air,
-                    air_owner: &sc.air_owner,
-                };
-                let (op_grad, ghost_grad) = (&mut sc.op_grad, &mut sc.ghost_grad);
-                let mut op = |x: &[f64], q: &mut [f64]| {
-                    Self::exact_operator(
-                        v, eps, nl, p, &closure, active, &a, x, q, op_grad, ghost_grad,
-                    )
-                };
-                let mut rd = pcg::solve_operator(
-                    &mut op,
-                    &a,
-                    &sc.rhs,
-                    &mut sc.x,
-                    self.params.cg.tolerance,
-                    self.params.cg.max_iterations,
-                    &mut sc.pcg,
-                    amg,
-                );
-                sc.x.par_iter_mut()
-                    .zip(sc.x_alpha.par_iter())
-                    .for_each(|(x, xa)| *x += xa);
-                rd.iterations += alpha_iterations;
-                rd
-            }
+            );
+            // p^{n+1} = p^n (its divergence part) + δp + this step's α part.
+            sc.x.par_iter_mut()
+                .zip(sc.x_alpha.par_iter())
+                .zip(sc.p_prev.par_iter())
+                .for_each(|((x, xa), pp)| *x += xa + pp);
+            rd.iterations += alpha_iterations;
+            rd
+        } else {
+            pcg::solve(
+                &a,
+                &sc.rhs,
+                &mut sc.x,
+                self.params.cg.tolerance,
+                self.params.cg.max_iterations,
+                &mut sc.pcg,
+                amg,
+            )
         };
         if !res.converged {
             return Err(cg_failed(&res));
@@ -1270,76 +1163,6 @@ impl<const D: usize> Solver<D> {
             });
         }
         Ok(res)
-    }
-
-    /// Step 10 (optional): Fickian particle shifting, Lind et al. (2012), Eq. (9), with
-    /// the velocity-scaled diffusion coefficient of Skillen et al. (2013), Eq. (24):
-    /// δr_i = −D_i ∇C_i, D_i = A h |u_i| Δt, ∇C_i = Σ_j V_j ∇_iW_ij over fluid and walls.
-    /// In the free-surface region (a free-surface particle or one with a free-surface
-    /// neighbour) only the part tangential to the surface is kept (Lind 2012, Eq. (12));
-    /// |δr| ≤ 0.1 d0; the velocity is carried along, u_i += (∇u_i)ᵀ δr_i.
-    fn shift(
-        params: &Params<D>,
-        a: f64,
-        dt: f64,
-        nl: &NeighbourList,
-        p: &mut Particles<D>,
-        du: &mut Vec<SVector<f64, D>>,
-        dr: &mut Vec<SVector<f64, D>>,
-    ) {
-        let n = p.len();
-        let v = params.volume();
-        let cap = 0.1 * params.d0;
-        dr.resize(n, SVector::zeros());
-        du.resize(n, SVector::zeros());
-        let pp = &*p;
-        dr.par_iter_mut()
-            .zip(du.par_iter_mut())
-            .enumerate()
-            .for_each(|(i, (dri, dui))| {
-                *dri = SVector::zeros();
-                *dui = SVector::zeros();
-                if pp.kind[i] != Kind::Fluid {
-                    return;
-                }
-                let row = nl.start[i]..nl.start[i + 1];
-                let near_surface = pp.free_surface[i]
-                    || nl.j[row.clone()]
-                        .iter()
-                        .any(|&j| pp.free_surface[j as usize]);
-                let mut gc = SVector::<f64, D>::zeros();
-                let mut gu = nalgebra::SMatrix::<f64, D, D>::zeros();
-                for k in row {
-                    let j = nl.j[k] as usize;
-                    let x = pp.pos[i] - pp.pos[j];
-                    let gw = (v * nl.grad[k]) * x;
-                    gc += gw;
-                    gu += (pp.vel[j] - pp.vel[i]) * gw.transpose();
-                }
-                let dcoef = a * params.h * pp.vel[i].norm() * dt;
-                let mut d = -dcoef * gc;
-                if near_surface {
-                    let gn = gc.norm();
-                    if gn > 0.0 {
-                        let nrm = gc / gn;
-                        d -= nrm * nrm.dot(&d);
-                    }
-                }
-                let len = d.norm();
-                if len > cap {
-                    d *= cap / len;
-                }
-                *dri = d;
-                *dui = gu * d;
-            });
-        p.pos
-            .par_iter_mut()
-            .zip(p.vel.par_iter_mut())
-            .enumerate()
-            .for_each(|(i, (x, u))| {
-                *x += dr[i];
-                *u += du[i];
-            });
     }
 
     /// Hydrodynamic loads on the solid bodies from the fluid–dummy pairs of this step:
@@ -1380,10 +1203,7 @@ impl<const D: usize> Solver<D> {
                 if p.kind[j] != Kind::Wall {
                     continue;
                 }
-                let pj = match closure {
-                    Some(c) => c.neighbour_pressure(&p.pos, i, j, pi, &pk),
-                    None => pk(j),
-                };
+                let pj = pk(j);
                 let x = p.pos[i] - p.pos[j];
                 let r2 = x.norm_squared();
                 let g = nl.grad[k];
@@ -1555,11 +1375,6 @@ impl<const D: usize> Solver<D> {
         ghost_grad: &mut Vec<SVector<f64, D>>,
     ) {
         let air = closure.air;
-        // With the linear closure a ghost carries no velocity of its own (it has no
-        // share to give).
-        if closure.linear {
-            return;
-        }
         crate::ghosts::resize_slack(ghost_grad, air.len(), SVector::zeros());
         ghost_grad.par_iter_mut().enumerate().for_each(|(g, gg)| {
             let mut s = SVector::<f64, D>::zeros();
@@ -1593,97 +1408,67 @@ impl<const D: usize> Solver<D> {
         let mut grad = SVector::<f64, D>::zeros();
         for k in nl.start[i]..nl.start[i + 1] {
             let j = nl.j[k] as usize;
-            // The linear closure: a dry dummy above the waterline carries the
-            // continuation of p_i through p = 0 at the surface.
-            let pj = closure.neighbour_pressure(&p.pos, i, j, pi, pk);
-            grad += (v * (pi + pj) * nl.grad[k]) * (p.pos[i] - p.pos[j]);
+            grad += (v * (pi + pk(j)) * nl.grad[k]) * (p.pos[i] - p.pos[j]);
         }
         for &(g, f) in &air.r_pairs[air.r_start[i]..air.r_start[i + 1]] {
-            let g = g as usize;
-            let pg = -pi * closure.ghost(&p.pos, i, g);
-            grad += (v * (pi + pg) * f) * (p.pos[i] - air.pos[g]);
+            grad += (v * pi * f) * (p.pos[i] - air.pos[g as usize]);
         }
-        if !closure.linear {
-            for &g in &air.own[air.own_start[i]..air.own_start[i + 1]] {
-                grad += gg[g as usize];
-            }
+        for &g in &air.own[air.own_start[i]..air.own_start[i + 1]] {
+            grad += gg[g as usize];
         }
         grad
-    }
-
-    /// The exact projection's operator (ARCHITECTURE.md, "Exact projection"):
-    /// q = −D(G x) + ε L x on the PPE unknowns, q = x elsewhere, where G is the
-    /// corrector's gradient (`adjoint_gradient_correct`, without the no-tension clamp)
-    /// and D the PPE's difference divergence (Asai 2012, Eq. (2.18)) with the air ghosts
-    /// and zero dummy velocity. Then the corrected velocity has exactly the prescribed
-    /// divergence, and since G = −Dᵀ the projection is orthogonal: it removes kinetic
-    /// energy and never adds it, and a hydrostatic lattice is a fixed point. −D G only
-    /// sees a dummy's pressure through the fluid it pushes; ε L pins the rest.
-    #[allow(clippy::too_many_arguments)]
-    fn exact_operator(
-        v: f64,
-        eps: f64,
-        nl: &NeighbourList,
-        p: &Particles<D>,
-        closure: &SurfaceClosure<'_, D>,
-        active: &[bool],
-        morris: &CsrMatrix<'_>,
-        x: &[f64],
-        q: &mut [f64],
-        grad: &mut Vec<SVector<f64, D>>,
-        ghost_grad: &mut Vec<SVector<f64, D>>,
-    ) {
-        let n = p.len();
-        let air = closure.air;
-        let xa = |k: usize| if active[k] { x[k] } else { 0.0 };
-        Self::fill_ghost_grad(v, p, closure, &xa, ghost_grad);
-        crate::ghosts::resize_slack(grad, n, SVector::zeros());
-        let gg = &*ghost_grad;
-        grad.par_iter_mut().enumerate().for_each(|(i, gi)| {
-            *gi = if p.kind[i] == Kind::Fluid {
-                Self::adjoint_gradient_at(i, v, nl, p, closure, gg, &xa)
-            } else {
-                SVector::zeros()
-            };
-        });
-        let gr = &*grad;
-        q.par_iter_mut().enumerate().for_each(|(i, qi)| {
-            let mut lx = morris.diag[i] * x[i];
-            for k in morris.start[i]..morris.start[i + 1] {
-                lx -= morris.coef[k] * x[morris.col[k] as usize];
-            }
-            if !active[i] {
-                *qi = lx;
-                return;
-            }
-            let vi = gr[i];
-            let mut div = 0.0;
-            for k in nl.start[i]..nl.start[i + 1] {
-                let j = nl.j[k] as usize;
-                let vj = if closure.is_dry(j) {
-                    vi * closure.dry(&p.pos, i, j)
-                } else {
-                    gr[j]
-                };
-                div += v * (vj - vi).dot(&(p.pos[i] - p.pos[j])) * nl.grad[k];
-            }
-            for &(g, f) in &air.r_pairs[air.r_start[i]..air.r_start[i + 1]] {
-                let g = g as usize;
-                let vg = match air.parent[g] {
-                    _ if closure.wall_across(&p.pos, &p.kind, g, i) => vi,
-                    u32::MAX => SVector::zeros(),
-                    _ if closure.linear => vi * closure.ghost(&p.pos, i, g),
-                    par => gr[par as usize],
-                };
-                div += v * (vg - vi).dot(&(p.pos[i] - air.pos[g])) * f;
-            }
-            *qi = -div + eps * lx;
-        });
     }
 
     /// Number of solid bodies (largest body index + 1).
     pub fn n_bodies(&self) -> usize {
         self.state.loads.len()
+    }
+
+    /// The wall guard (`Scheme::wall_guard`): no fluid particle ends a step closer
+    /// than `WALL_GUARD_DISTANCE`·d0 to a dummy particle it approaches. For each dummy
+    /// j in reach, the particle's displacement towards it relative to the wall,
+    /// (Δt (u_i − u_j) + δx_α,i + s_i)·e_ij, is cut to what leaves that distance by the
+    /// shift s_i along −e_ij, which the advection adds to the position. The velocity is
+    /// left as it is, so the next step's PPE sees the approach and builds the pressure
+    /// that stops it (an impact's load is the pressure's, not the guard's). A wet
+    /// lattice's nearest row sits d0 from the first dummy row, so the guard acts only
+    /// where the pressure has let a particle within a quarter spacing of the wall's
+    /// surface line. (The Manchester GPU ISPH removes the velocity into the nearest
+    /// wall, Chow et al. 2018.)
+    fn wall_guard(
+        d0: f64,
+        dt: f64,
+        nl: &NeighbourList,
+        p: &Particles<D>,
+        vel: &[SVector<f64, D>],
+        disp: Option<&[SVector<f64, D>]>,
+        shift: &mut [SVector<f64, D>],
+    ) {
+        let r_min = WALL_GUARD_DISTANCE * d0;
+        shift.par_iter_mut().enumerate().for_each(|(i, s)| {
+            *s = SVector::zeros();
+            if p.kind[i] != Kind::Fluid {
+                return;
+            }
+            let dx = disp.map_or(SVector::zeros(), |d| d[i]);
+            for k in nl.start[i]..nl.start[i + 1] {
+                let j = nl.j[k] as usize;
+                if p.kind[j] != Kind::Wall {
+                    continue;
+                }
+                let e = p.pos[j] - p.pos[i];
+                let r = e.norm();
+                let step = dt * (vel[i] - p.vel[j]) + dx + *s;
+                if r - step.norm() >= r_min || r == 0.0 {
+                    continue;
+                }
+                let e = e / r;
+                let excess = step.dot(&e) - (r - r_min).max(0.0);
+                if excess > 0.0 {
+                    *s -= excess * e;
+                }
+            }
+        });
     }
 
     /// Steps 8–9: corrector u^{n+1} = u* − (Δt/ρ0)∇p (Asai 2012, Eqs. (2.6)/(2.17)),
@@ -1697,7 +1482,7 @@ impl<const D: usize> Solver<D> {
         let nl = &sc.nl;
         let v = self.params.volume();
         let rho0 = self.params.rho0;
-        let incremental = self.params.incremental;
+        let incremental = self.params.scheme.incremental();
         if incremental {
             // The velocity takes the divergence part only; the α part moves the
             // particles (below).
@@ -1719,10 +1504,8 @@ impl<const D: usize> Solver<D> {
         // The surface closure of the adjoint gradient, for the displacement and the
         // corrector alike (with air ghosts only).
         let closure = SurfaceClosure {
-            linear: self.params.ghost_pressure == GhostPressure::Linear,
             half_d0: 0.5 * self.params.d0,
             air: &sc.air,
-            air_owner: &sc.air_owner,
         };
         if with_disp {
             let xa = &sc.x_alpha;
@@ -1738,7 +1521,7 @@ impl<const D: usize> Solver<D> {
                 };
             });
         }
-        if self.params.air_ghosts {
+        if self.params.scheme.air_ghosts() {
             Self::adjoint_gradient_correct(
                 v,
                 dt / rho0,
@@ -1767,12 +1550,26 @@ impl<const D: usize> Solver<D> {
                 quantity: "velocity",
             });
         }
+        let guard = self.params.scheme.wall_guard();
+        if guard {
+            let disp = with_disp.then_some(&sc.disp_alpha[..]);
+            sc.guard_shift.resize(n, SVector::zeros());
+            Self::wall_guard(
+                self.params.d0,
+                dt,
+                nl,
+                p,
+                &sc.vel_new,
+                disp,
+                &mut sc.guard_shift,
+            );
+        }
         if !st.loads.is_empty() {
             // The loads take the pressure as the corrector applies it to the velocity
             // (the no-tension clamp with the air ghosts). With the increment that is
             // the divergence part only: its α part moves the particles and leaves
             // their momentum alone, so no wall takes its push.
-            let closure = self.params.air_ghosts.then_some(&closure);
+            let closure = self.params.scheme.air_ghosts().then_some(&closure);
             Self::body_loads(&self.params, nl, p, pr, closure, &sc.nu_t, &mut st.loads);
         }
         let p = &mut st.particles;
@@ -1780,31 +1577,24 @@ impl<const D: usize> Solver<D> {
         // The pressure kept is the one the corrector applied; with the increment its
         // α part, which only displaces the particles, is kept apart.
         p.p.copy_from_slice(pr);
-        if self.params.incremental {
+        if self.params.scheme.incremental() {
             p.p_alpha.copy_from_slice(&sc.x_alpha);
         }
         let vel = &p.vel;
         let kind = &p.kind;
         let disp = &sc.disp_alpha;
+        let shift = &sc.guard_shift;
         p.pos.par_iter_mut().enumerate().for_each(|(i, x)| {
             if kind[i] == Kind::Fluid {
                 *x += dt * vel[i];
                 if with_disp {
                     *x += disp[i];
                 }
+                if guard {
+                    *x += shift[i];
+                }
             }
         });
-        if let Some(sh) = self.params.shifting {
-            Self::shift(
-                &self.params,
-                sh.coefficient,
-                dt,
-                nl,
-                p,
-                &mut sc.vel_new,
-                &mut sc.tmp_v,
-            );
-        }
         let vel = &p.vel;
         let kind = &p.kind;
         st.time += dt;
@@ -1822,7 +1612,7 @@ impl<const D: usize> Solver<D> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::params::{Aabb, CgParams, Preconditioner};
+    use crate::params::{Aabb, CgParams, Preconditioner, Scheme};
     use crate::particles::NO_BODY;
 
     /// A 2D tank (0.4 m × 0.3 m, 4 dummy layers) holding 0.2 m of water at d0 = 0.02 m;
@@ -1869,12 +1659,7 @@ mod tests {
             alpha: 0.0,
             surface_threshold: 28,
             surface_criterion: SurfaceCriterion::Density { ratio: 0.95 },
-            air_ghosts: true,
-            exact_projection: None,
-            incremental: false,
-            incremental_fade: 0.0,
-            wall_rows: WallRows::Morris,
-            ghost_pressure: crate::params::GhostPressure::Zero,
+            scheme: Scheme::Isph { memory_fade: 0.1 },
             time_stepping: TimeStepping::Fixed { dt: 1e-4 },
             cg: CgParams {
                 tolerance: 1e-9,
@@ -1882,7 +1667,6 @@ mod tests {
                 preconditioner: Preconditioner::Jacobi,
             },
             sps: None,
-            shifting: None,
             eta2_over_h2: 0.01,
             domain: Aabb {
                 min: SVector::<f64, 2>::new(-0.1, -0.1),
@@ -1943,7 +1727,7 @@ mod tests {
             }
         }
         let mut params = tank(0.0).params().clone();
-        params.air_ghosts = false;
+        params.scheme = Scheme::Asai2012;
         params.time_stepping = TimeStepping::Fixed { dt: 1e-3 };
         params.domain = Aabb {
             min: SVector::<f64, 2>::new(0.0, 0.0),
@@ -2023,14 +1807,11 @@ mod tests {
 
     /// The corrector's gradient is the exact adjoint of the PPE's divergence with the
     /// ghosts: Σ_i V u_i·(G p)_i = −Σ_k V p_k (D u)_k for any u and any p ≥ 0 (the
-    /// gradient takes no tension), with either ghost pressure (`GhostPressure`); the
-    /// linear closure changes the gradient.
+    /// gradient takes no tension).
     #[test]
     fn ghost_gradient_is_the_adjoint_of_the_divergence() {
-        let mut previous: Option<Vec<SVector<f64, 2>>> = None;
-        for gp in [GhostPressure::Zero, GhostPressure::Linear] {
+        {
             let mut s = tank(0.3);
-            s.params.ghost_pressure = gp;
             s.sort_and_search().unwrap();
             s.densities_and_flags();
             s.build_air_ghosts();
@@ -2051,6 +1832,8 @@ mod tests {
                 })
                 .collect();
             s.scratch.nu_t = vec![0.0; n];
+            // The incremental scheme's source is the divergence of u** (here u*).
+            s.scratch.u_src = s.scratch.u_star.clone();
             s.find_air_owners();
             s.assemble(dt, 0.0);
             let sc = &mut s.scratch;
@@ -2068,18 +1851,9 @@ mod tests {
             let mut gg = Vec::new();
             let p = &s.state.particles;
             let closure = SurfaceClosure {
-                linear: gp == GhostPressure::Linear,
                 half_d0: 0.5 * s.params.d0,
                 air: &sc.air,
-                air_owner: &sc.air_owner,
             };
-            if closure.linear {
-                let dry = (0..n).filter(|&j| closure.is_dry(j)).count();
-                assert!(
-                    dry > 0,
-                    "no dry dummy with an owner: the test would not test it"
-                );
-            }
             Solver::<2>::adjoint_gradient_correct(
                 v,
                 dt / rho0,
@@ -2105,18 +1879,9 @@ mod tests {
             }
             assert!(
                 (ug + pd).abs() < 1e-12 * scale,
-                "{gp:?}: <u, Gp> = {ug:e}, -<p, Du> = {:e}",
+                "<u, Gp> = {ug:e}, -<p, Du> = {:e}",
                 -pd
             );
-            if let Some(prev) = &previous {
-                let diff = prev
-                    .iter()
-                    .zip(&vel_new)
-                    .map(|(a, b)| (a - b).norm())
-                    .fold(0.0, f64::max);
-                assert!(diff > 0.0, "the linear closure left the gradient as it was");
-            }
-            previous = Some(vel_new);
         }
     }
 
@@ -2125,9 +1890,8 @@ mod tests {
     /// freely with p = 0.
     #[test]
     fn a_lone_drop_with_air_ghosts_is_air() {
-        for exact in [None, Some(1e-2)] {
+        {
             let mut s = tank(0.0);
-            s.params.exact_projection = exact;
             let p = &mut s.state.particles;
             p.push(SVector::<f64, 2>::new(0.2, 0.45), Kind::Fluid, NO_BODY);
             let last = p.len() - 1;
@@ -2138,11 +1902,11 @@ mod tests {
             }
             let p = &s.state.particles;
             let k = (0..p.len()).find(|&i| p.id[i] == drop).expect("drop kept");
-            assert_eq!(p.p[k], 0.0, "{exact:?}");
+            assert_eq!(p.p[k], 0.0);
             let free_fall = -9.81 * 3e-4;
             assert!(
                 (p.vel[k][1] - free_fall).abs() < 1e-9 && p.vel[k][0] == 0.0,
-                "{exact:?}: drop velocity {:?}",
+                "drop velocity {:?}",
                 p.vel[k]
             );
         }
@@ -2155,7 +1919,7 @@ mod tests {
     #[test]
     fn spray_with_air_ghosts_is_air() {
         let mut s = tank(0.0);
-        assert!(s.params.air_ghosts);
+        assert!(s.params.scheme.air_ghosts());
         s.params.alpha = 0.15;
         let p = &mut s.state.particles;
         // The top row of the water is at y = 0.19 m (d0 = 0.02 m, 3h = 3.9 d0).
@@ -2185,18 +1949,17 @@ mod tests {
         );
     }
 
-    /// One step from rest on the still lattice with air ghosts: with the paper's wall
-    /// rows the Morris PPE's pressure gradient falls about 10 % short of ρ g in the bulk
-    /// (part of the floor's wall flux leaks along the dummy layers to the air dummies
-    /// above the waterline), so the bulk starts to fall; with the Neumann wall rows the
-    /// hydrostatic pressure solves the rows and what is left sits in the top two rows
+    /// One step from rest on the still lattice: with the shipped scheme's Neumann wall
+    /// rows the hydrostatic pressure solves the rows and what is left sits in the top
+    /// two rows; the paper's scheme, whose Morris rows couple the dummies to each other
+    /// and whose gradient sees p = 0 at the surface, starts the bulk moving
     /// (ARCHITECTURE.md, "Wall rows").
     #[test]
     fn neumann_wall_rows_hold_the_hydrostatic_pressure() {
         let gdt = 9.81e-4;
-        let after_one_step = |rows: WallRows| {
+        let after_one_step = |scheme: Scheme| {
             let mut s = tank(0.0);
-            s.params.wall_rows = rows;
+            s.params.scheme = scheme;
             s.step(f64::INFINITY).unwrap();
             let p = &s.state.particles;
             let fluid = (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid);
@@ -2211,41 +1974,14 @@ mod tests {
                 bulk.iter().sum::<f64>() / bulk.len() as f64 / gdt,
             )
         };
-        let (morris_max, morris_bulk) = after_one_step(WallRows::Morris);
-        let (neumann_max, neumann_bulk) = after_one_step(WallRows::Neumann);
-        // Measured: Morris rows max 0.586, bulk −0.213; Neumann rows 0.088, +0.008.
+        let (paper_max, paper_bulk) = after_one_step(Scheme::Asai2012);
+        let (isph_max, isph_bulk) = after_one_step(Scheme::Isph { memory_fade: 0.1 });
         let msg = format!(
-            "max |u| / bulk mean u_y in g dt: Morris rows {morris_max:.3} / {morris_bulk:+.4}, \
-             Neumann rows {neumann_max:.3} / {neumann_bulk:+.4}"
+            "max |u| / bulk mean u_y in g dt: Asai 2012 {paper_max:.3} / {paper_bulk:+.4}, \
+             shipped {isph_max:.3} / {isph_bulk:+.4}"
         );
-        assert!(morris_bulk < -0.1 && morris_max > 0.4, "{msg}");
-        assert!(neumann_bulk.abs() < 0.02 && neumann_max < 0.15, "{msg}");
-    }
-
-    /// The hydrostatic lattice is a fixed point of the exact projection: one step from
-    /// rest leaves almost no velocity (ARCHITECTURE.md, "Exact projection"), where the
-    /// Morris Laplacian, whose pressure does not balance gravity, leaves a good fraction
-    /// of g Δt.
-    #[test]
-    fn exact_projection_holds_the_still_lattice() {
-        let gdt = 9.81e-4;
-        let speed_after_one_step = |exact: Option<f64>| {
-            let mut s = tank(0.0);
-            s.params.exact_projection = exact;
-            s.params.cg.max_iterations = 20_000;
-            s.step(f64::INFINITY).unwrap();
-            let p = &s.state.particles;
-            (0..p.len())
-                .filter(|&i| p.kind[i] == Kind::Fluid)
-                .map(|i| p.vel[i].norm())
-                .fold(0.0, f64::max)
-        };
-        let morris = speed_after_one_step(None);
-        let exact = speed_after_one_step(Some(1e-6));
-        assert!(morris > 0.1 * gdt, "Morris: max |u| {morris:e}");
-        assert!(
-            exact < 1e-3 * gdt,
-            "exact: max |u| {exact:e} (Morris {morris:e})"
-        );
+        eprintln!("{msg}");
+        assert!(paper_bulk.abs() > 0.05 || paper_max > 0.4, "{msg}");
+        assert!(isph_bulk.abs() < 0.02 && isph_max < 0.15, "{msg}");
     }
 }

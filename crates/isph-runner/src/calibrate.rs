@@ -414,7 +414,7 @@ impl Calibration {
 }
 
 /// The still-water tank matching `case`: its constants, particles, PPE, free-surface
-/// test, turbulence, shifting and time step; a `width` × `depth` block at rest (3D:
+/// test, turbulence, scheme and time step; a `width` × `depth` block at rest (3D:
 /// width × width × depth) in a tank 1.5 × depth high, probe `p_a` at the bottom centre
 /// in the first fluid row; no obstacles, plugins or frames.
 pub fn still_tank(case: &Case, o: &CalibrateOptions) -> Result<Case, CalibrateError> {
@@ -659,7 +659,7 @@ pub fn calibrate(
     Ok(Calibration {
         case_name: case.name.clone(),
         d0,
-        dt: case.time.dt,
+        dt: case.dt(),
         dimension: case.dimension,
         p_exact,
         particles,

@@ -1511,19 +1511,15 @@ mod tests {
 
     /// The measured stiffness is the linearisation of the solver step: for a random
     /// displacement r of every fluid coordinate, one step's velocity change is K r.
-    /// Coarse still tank (d0 = 0.04 m, 200 fluid particles) with air ghosts and Neumann
-    /// wall rows, α = 0 (no kink in the α-term).
+    /// Coarse still tank (d0 = 0.04 m, 200 fluid particles) on the shipped scheme from
+    /// rest (no pressure memory yet: the step is the projection with air ghosts and
+    /// Neumann wall rows), α = 0 (no kink in the α-term).
     #[test]
     fn stiffness_is_the_linear_one_step_response() {
-        let set: Vec<String> = [
-            "particles.d0=0.04",
-            "ppe.alpha=0",
-            "free_surface.air_ghosts=true",
-            "ppe.wall_rows=\"neumann\"",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+        let set: Vec<String> = ["particles.d0=0.04", "ppe.alpha=0"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
         let mut solver = solver_2d(&case(), &set).unwrap();
         let state0 = solver.state().clone();
         let st = stiffness::measure(&mut solver, 1e-5).unwrap();
@@ -1572,21 +1568,17 @@ mod tests {
 
     /// The one-step map J = ∂(x′, u′)/∂(x, u) is the linearisation of the solver step
     /// (a random disturbance of every fluid coordinate and velocity component moves the
-    /// next state by J r), and on the coarse still lattice (d0 = 0.04, air ghosts,
-    /// Neumann rows, α = 0) it has no growing mode: what K alone predicts (the bulk
+    /// next state by J r), and on the coarse still lattice (d0 = 0.04, the shipped
+    /// scheme from rest, whose first step has no pressure memory, α = 0) it has no
+    /// growing mode: what K alone predicts (the bulk
     /// flutter, σ = 1.95 1/s) is damped by the projection of the velocity. Measured
     /// 2026-12-17: fastest σ = 0.008 1/s.
     #[test]
     fn the_still_lattice_one_step_map_is_stable() {
-        let set: Vec<String> = [
-            "particles.d0=0.04",
-            "ppe.alpha=0",
-            "free_surface.air_ghosts=true",
-            "ppe.wall_rows=\"neumann\"",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+        let set: Vec<String> = ["particles.d0=0.04", "ppe.alpha=0"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
         let mut solver = solver_2d(&case(), &set).unwrap();
         let state0 = solver.state().clone();
         let map = stiffness::measure_map(&mut solver, 1e-5, 1e-5).unwrap();

@@ -7,8 +7,8 @@
 //! then move as ẍ = K x: an eigenvalue λ of K grows as e^{σt} with σ = |Re √λ|, so a
 //! real λ > 0 is a static instability (the lattice buckles) and a complex λ is a flutter
 //! driven by the non-conservative part of the pressure force (K − Kᵀ). This is the
-//! analysis behind ARCHITECTURE.md, "Known problems": the still tank's energy grows at
-//! the rate that the largest σ predicts.
+//! analysis behind docs/research/2026-12-21-architecture-record.md, "Known problems":
+//! the still tank's energy grows at the rate that the largest σ predicts.
 //!
 //! The case's α-term relaxes only compression next to the surface, a kink at the
 //! lattice's own density, so K is a clean linearisation with `ppe.alpha = 0` only; with
