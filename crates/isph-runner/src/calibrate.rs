@@ -131,6 +131,13 @@ impl AlphaRun {
     }
 }
 
+/// The smallest difference between two stable α's scores (|p error| + RMS) or wall
+/// density errors, in percentage points, that the preanalysis takes as a difference
+/// (its table prints two and three decimals). With the shipped scheme the still tank
+/// holds still for any α, and the scores agree to this (ARCHITECTURE.md, "Known
+/// problems").
+pub const SCORE_RESOLUTION_PERCENT: f64 = 0.01;
+
 /// The result of a sweep.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Calibration {
@@ -161,6 +168,20 @@ impl Calibration {
             .filter(|(_, r)| r.stable)
             .min_by(|a, b| a.1.score().total_cmp(&b.1.score()))
             .map(|(i, _)| i)
+    }
+
+    /// Whether the stable α differ in their scores or wall density errors by at least
+    /// `SCORE_RESOLUTION_PERCENT` (or fewer than two are stable): otherwise the still
+    /// tank does not choose between them, and no α is suggested.
+    pub fn discriminates(&self) -> bool {
+        let stable: Vec<&AlphaRun> = self.runs.iter().filter(|r| r.stable).collect();
+        let spread = |f: fn(&AlphaRun) -> f64| {
+            let v = stable.iter().map(|r| f(r));
+            v.clone().fold(f64::NEG_INFINITY, f64::max) - v.fold(f64::INFINITY, f64::min)
+        };
+        stable.len() < 2
+            || spread(AlphaRun::score) >= SCORE_RESOLUTION_PERCENT
+            || spread(|r| r.wall_density_error_percent) >= SCORE_RESOLUTION_PERCENT
     }
 
     /// Smallest and largest stable α.
@@ -224,6 +245,12 @@ impl Calibration {
                     self.options.max_rms_percent,
                     self.runs[b].alpha
                 );
+                if !self.discriminates() {
+                    let _ = writeln!(
+                        s,
+                        "the stable alphas score alike (within {SCORE_RESOLUTION_PERCENT} %): this still tank does not choose between them; keep the case's alpha"
+                    );
+                }
             }
             _ => {
                 let _ = writeln!(
@@ -239,6 +266,13 @@ impl Calibration {
     /// The `[ppe]` snippet to paste into the case (`alpha.toml`).
     pub fn snippet(&self) -> String {
         match self.best() {
+            Some(_) if !self.discriminates() => {
+                let (lo, hi) = self.stable_range().unwrap_or((0.0, 0.0));
+                format!(
+                    "# isph calibrate {}: still tank, d0 = {} m, dt = {} s; every stable alpha ({lo:.2e} … {hi:.2e})\n# scores alike (within {SCORE_RESOLUTION_PERCENT} %): the still tank does not choose. No [ppe] alpha is suggested;\n# keep the case's.\n",
+                    self.case_name, self.d0, self.dt
+                )
+            }
             Some(b) => {
                 let r = &self.runs[b];
                 let (lo, hi) = self.stable_range().unwrap_or((r.alpha, r.alpha));
@@ -747,6 +781,43 @@ mod tests {
             let e = calibrate(&case, &o, &quiet).expect_err("invalid options");
             assert!(e.to_string().contains(word), "{word}: {e}");
         }
+    }
+
+    /// A sweep whose stable α all score alike (the shipped scheme's still tank) names
+    /// no α; one whose scores differ names the best.
+    #[test]
+    fn a_sweep_whose_stable_alphas_score_alike_suggests_none() {
+        let run = |alpha: f64, p_err: f64| AlphaRun {
+            error: None,
+            t_reached: 1.0,
+            p_error_percent: p_err,
+            p_rms_percent: 0.01,
+            wall_density_error_percent: 0.001,
+            stable: true,
+            ..not_run(alpha)
+        };
+        let mut cal = Calibration {
+            case_name: "x".into(),
+            d0: 0.02,
+            dt: 1e-3,
+            dimension: 2,
+            p_exact: 3826.0,
+            particles: (200, 400),
+            runs: vec![run(0.0, -0.06), run(0.15, -0.061), run(1.0, -0.062)],
+            options: CalibrateOptions::default(),
+        };
+        assert!(!cal.discriminates());
+        let snippet = cal.snippet();
+        assert!(
+            snippet.contains("does not choose") && !snippet.contains("alpha ="),
+            "{snippet}"
+        );
+        assert!(cal.table().contains("score alike"));
+        cal.runs[1].p_error_percent = -0.5;
+        assert!(cal.discriminates());
+        let snippet = cal.snippet();
+        assert!(snippet.contains("alpha = 0\n"), "{snippet}");
+        assert!(!cal.table().contains("score alike"));
     }
 
     #[test]
