@@ -1123,34 +1123,23 @@ impl<const D: usize> Solver<D> {
             }
             alpha_iterations = ra.iterations;
         }
-        let res = if incremental {
-            let mut rd = pcg::solve(
-                &a,
-                &sc.rhs,
-                &mut sc.x,
-                self.params.cg.tolerance,
-                self.params.cg.max_iterations,
-                &mut sc.pcg,
-                amg,
-            );
+        let mut res = pcg::solve(
+            &a,
+            &sc.rhs,
+            &mut sc.x,
+            self.params.cg.tolerance,
+            self.params.cg.max_iterations,
+            &mut sc.pcg,
+            amg,
+        );
+        if incremental {
             // p^{n+1} = p^n (its divergence part) + δp + this step's α part.
             sc.x.par_iter_mut()
                 .zip(sc.x_alpha.par_iter())
                 .zip(sc.p_prev.par_iter())
                 .for_each(|((x, xa), pp)| *x += xa + pp);
-            rd.iterations += alpha_iterations;
-            rd
-        } else {
-            pcg::solve(
-                &a,
-                &sc.rhs,
-                &mut sc.x,
-                self.params.cg.tolerance,
-                self.params.cg.max_iterations,
-                &mut sc.pcg,
-                amg,
-            )
-        };
+            res.iterations += alpha_iterations;
+        }
         if !res.converged {
             return Err(cg_failed(&res));
         }
