@@ -123,7 +123,11 @@ impl<const D: usize> Solver<D> {
     }
 
     /// Pressure at a point from the fluid particles within the kernel support (Pa):
-    /// linear MLS (Dilts 1999) with kernel weights, Shepard where the fit is singular.
+    /// linear MLS (Dilts 1999) with kernel weights, Shepard where the fit is singular
+    /// or where its value falls below every value it fits. The fit extrapolates to a
+    /// wall, exactly for hydrostatics, but under a thin sheet of loaded particles the
+    /// slope can carry it below all of them: Zhou's P1 read 25 ms means of −0.09 ρgH
+    /// from pressures that were all ≥ 0, a suction that nothing applied.
     pub fn pressure_at(&self, x: &SVector<f64, D>) -> f64 {
         let p = self.particles();
         let k = self.kernel();
@@ -133,6 +137,7 @@ impl<const D: usize> Solver<D> {
         let mut a = [[0.0; 4]; 4];
         let mut b = [0.0; 4];
         let mut wsum = 0.0;
+        let mut lowest = f64::INFINITY;
         let no_tension = self.params().scheme.air_ghosts();
         for i in 0..p.len() {
             if p.kind[i] != Kind::Fluid {
@@ -149,18 +154,22 @@ impl<const D: usize> Solver<D> {
             for c in 0..D {
                 basis[c + 1] = dx[c] / k.h();
             }
+            let pi = if no_tension { p.p[i].max(0.0) } else { p.p[i] };
+            if w > 0.0 {
+                lowest = lowest.min(pi);
+            }
             for r in 0..n {
                 for c in 0..n {
                     a[r][c] += w * basis[r] * basis[c];
                 }
-                b[r] += w * basis[r] * if no_tension { p.p[i].max(0.0) } else { p.p[i] };
+                b[r] += w * basis[r] * pi;
             }
         }
         if wsum < 0.05 {
             return 0.0;
         }
         match solve_small(a, b, n) {
-            Some(sol) if sol[0].is_finite() => sol[0],
+            Some(sol) if sol[0].is_finite() && sol[0] >= lowest => sol[0],
             _ => b[0] / a[0][0],
         }
     }

@@ -1684,6 +1684,45 @@ mod tests {
         Solver::new(params, p).unwrap()
     }
 
+    /// The pressure probe's MLS fit is exact for a linear field at a wall (the floor of
+    /// a hydrostatic tank) and never reads below the smallest value it fits: a field
+    /// that rises away from the left wall from clamped zeros next to it extrapolates to
+    /// a negative value at the wall (−31 Pa here without the limit), and the probe then
+    /// takes the Shepard mean.
+    #[test]
+    fn pressure_probe_is_exact_for_hydrostatics_and_never_below_its_inputs() {
+        let mut s = tank(0.0);
+        let (rho, g, depth) = (1000.0, 9.81, 0.2);
+        {
+            let p = &mut s.state.particles;
+            for i in 0..p.len() {
+                p.p[i] = if p.kind[i] == Kind::Fluid {
+                    rho * g * (depth - p.pos[i][1])
+                } else {
+                    0.0
+                };
+            }
+        }
+        let floor = s.pressure_at(&SVector::<f64, 2>::new(0.2, 0.0));
+        assert!(
+            (floor - rho * g * depth).abs() < 1e-6 * rho * g * depth,
+            "floor {floor}"
+        );
+        {
+            let p = &mut s.state.particles;
+            for i in 0..p.len() {
+                p.p[i] = if p.kind[i] == Kind::Fluid {
+                    let d = p.pos[i][0] - 0.03;
+                    1e6 * d * d.abs()
+                } else {
+                    0.0
+                };
+            }
+        }
+        let wall = s.pressure_at(&SVector::<f64, 2>::new(0.0, 0.1));
+        assert!(wall.is_finite() && wall >= 0.0, "left wall {wall}");
+    }
+
     /// A free block of water (5 × 5 particles, no walls) that falls out of the bottom
     /// of the domain: the rows that leave are removed and counted, and the step at which
     /// the last row would leave is an error naming that, which changes nothing.
