@@ -13,16 +13,40 @@ fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
+/// The newest modification time of the sources the C libraries are built from (the
+/// crates' `.rs` files and manifests, outside their `tests/` folders).
+fn newest_source(dir: &Path) -> std::time::SystemTime {
+    let mut newest = std::time::SystemTime::UNIX_EPOCH;
+    for entry in std::fs::read_dir(dir).unwrap().flatten() {
+        let path = entry.path();
+        let name = entry.file_name();
+        if path.is_dir() {
+            if name != "tests" && name != "target" {
+                newest = newest.max(newest_source(&path));
+            }
+        } else if path.extension().is_some_and(|e| e == "rs") || name == "Cargo.toml" {
+            newest = newest.max(entry.metadata().unwrap().modified().unwrap());
+        }
+    }
+    newest
+}
+
 /// The folder holding libisph.a and libisph.so of this profile. `cargo test` builds
 /// only the rlib, so when the libraries are not next to the test's deps/ (from an
-/// earlier `cargo build`), build them here in a separate target folder (like trybuild;
-/// the outer cargo keeps its own target folder locked). Same sources, compiler and
-/// profile, so the same machine code as the Rust reference of the test.
+/// earlier `cargo build`), or are older than a source they are built from, build them
+/// here in a separate target folder (like trybuild; the outer cargo keeps its own
+/// target folder locked). Same sources, compiler and profile, so the same machine code
+/// as the Rust reference of the test.
 fn lib_dir() -> PathBuf {
     let exe = std::env::current_exe().unwrap();
     let dir = exe.parent().unwrap().parent().unwrap().to_path_buf();
     let have = |d: &Path| d.join("libisph.a").exists() && d.join("libisph.so").exists();
-    if have(&dir) {
+    let fresh = |d: &Path| {
+        let built = |f: &str| std::fs::metadata(d.join(f)).and_then(|m| m.modified()).ok();
+        let newest = newest_source(&root().join("crates"));
+        matches!((built("libisph.a"), built("libisph.so")), (Some(a), Some(s)) if a >= newest && s >= newest)
+    };
+    if fresh(&dir) {
         return dir;
     }
     let target = root().join("target/capi-examples");
@@ -179,7 +203,10 @@ fn examples_match_the_rust_component() {
             .spawn()
             .unwrap();
         children.push(("C (static)", c1, 0.5));
+        // cargo's LD_LIBRARY_PATH (its target folder) would take precedence over the
+        // rpath and could load an older libisph.so than `lib`'s.
         let c2 = Command::new(&dynm)
+            .env_remove("LD_LIBRARY_PATH")
             .args([&case_s, "0.5", "0.01"])
             .stdout(Stdio::piped())
             .spawn()
@@ -211,6 +238,7 @@ fn examples_match_the_rust_component() {
                 .arg(&exe),
         );
         let c = Command::new(&exe)
+            .env_remove("LD_LIBRARY_PATH")
             .args([&case_s, "0.5", "0.01"])
             .stdout(Stdio::piped())
             .spawn()
