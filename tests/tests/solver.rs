@@ -79,7 +79,12 @@ fn deterministic_with(overrides: &[&str]) {
 fn cg_failure_is_an_error_value() {
     let (mut solver, _, _) = solver2(
         "hydrostatic_2d.toml",
-        &["particles.d0=0.02", "ppe.max_iterations=3"],
+        &[
+            "particles.d0=0.02",
+            "ppe.max_iterations=3",
+            // The relative tolerance alone: three iterations cannot reach it.
+            "ppe.divergence_error=0",
+        ],
     );
     let before = solver.particles().pos.clone();
     match solver.step(f64::INFINITY) {
@@ -162,8 +167,11 @@ fn three_dimensional_hydrostatic_first_steps() {
 fn amg_preconditioner_gives_the_jacobi_solution_with_fewer_iterations() {
     let run = |pc: &str| {
         let set = format!("ppe.preconditioner=\"{pc}\"");
-        let (mut solver, probes, mut v) =
-            solver2("dam_break_2d.toml", &["particles.d0=0.01", &set]);
+        let (mut solver, probes, mut v) = solver2(
+            "dam_break_2d.toml",
+            // Both to the relative tolerance, so that the solutions compare.
+            &["particles.d0=0.01", &set, "ppe.divergence_error=0"],
+        );
         let mut its = 0;
         let mut out = vec![];
         for _ in 0..100 {
@@ -193,4 +201,36 @@ fn amg_preconditioner_gives_the_jacobi_solution_with_fewer_iterations() {
     for (a, b) in vj.iter().zip(&va) {
         assert!((a - b).abs() <= 1e-6 * a.abs().max(1.0), "probe {a} vs {b}");
     }
+}
+
+/// `ppe.divergence_error` stops each CG solve of the shipped scheme once the divergence
+/// its residual leaves is below the bound: over the first 30 steps of the coarse dam
+/// break it takes fewer CG iterations than the relative tolerance alone, and the
+/// particles stay where a converged solve puts them to within a small fraction of d0.
+#[test]
+fn divergence_error_stops_the_cg_early() {
+    let run = |eta: &str| {
+        let set = format!("ppe.divergence_error={eta}");
+        let (mut s, _, _) = solver2("dam_break_2d.toml", &["particles.d0=0.02", &set]);
+        let its: usize = (0..30)
+            .map(|_| s.step(f64::INFINITY).unwrap().cg_iterations)
+            .sum();
+        (its, s.particles().pos.clone(), s.particles().id.clone())
+    };
+    let (exact, x0, id0) = run("0");
+    let (loose, x1, id1) = run("1e-4");
+    let by_id = |x: &[nalgebra::Vector2<f64>], id: &[u32]| {
+        let mut v: Vec<_> = id.iter().copied().zip(x.iter().copied()).collect();
+        v.sort_by_key(|p| p.0);
+        v
+    };
+    let (a, b) = (by_id(&x0, &id0), by_id(&x1, &id1));
+    let dx = a
+        .iter()
+        .zip(&b)
+        .map(|(p, q)| (p.1 - q.1).norm())
+        .fold(0.0f64, f64::max);
+    eprintln!("30 steps at d0 = 0.02: CG iterations {exact} (relative 1e-9) vs {loose} (1e-4 1/s); largest position difference {dx:.2e} m");
+    assert!(loose < exact, "{loose} vs {exact} iterations");
+    assert!(dx < 0.05 * 0.02, "positions differ by {dx} m");
 }

@@ -280,6 +280,7 @@ impl LoadedCase {
             },
             cg: CgParams {
                 tolerance: c.ppe.tolerance,
+                divergence_error: c.ppe.divergence_error,
                 max_iterations: c.ppe.max_iterations,
                 preconditioner: match c.ppe.preconditioner {
                     crate::PreconditionerKind::Jacobi => isph_core::Preconditioner::Jacobi,

@@ -247,6 +247,12 @@ impl LoadedCase {
                 format!("must lie in (0, 1), got {}", c.ppe.tolerance),
             ));
         }
+        if !(c.ppe.divergence_error.is_finite() && c.ppe.divergence_error >= 0.0) {
+            return Err(self.invalid(
+                "ppe.divergence_error",
+                format!("must be ≥ 0, got {}", c.ppe.divergence_error),
+            ));
+        }
         if c.ppe.max_iterations == 0 {
             return Err(self.invalid("ppe.max_iterations", "must be at least 1"));
         }

@@ -128,6 +128,15 @@ pub struct Ppe {
     /// CG relative tolerance ‖r‖/‖b‖ (dimensionless). Default 1e-9.
     #[serde(default = "default_tolerance")]
     pub tolerance: f64,
+    /// The divergence error the PPE solve may leave (1/s, ≥ 0; 0: off): with
+    /// `scheme = "isph"` each solve also stops once the RMS of its residual r over the
+    /// unknowns, as the velocity divergence it leaves, r Δt/ρ0, is at most this (the
+    /// increment's leftover enters the next step's source). The paper's scheme keeps
+    /// the relative tolerance alone. Default 0: the rule is 2.7× faster over the
+    /// standard case's first 0.1 s at 1e-4 but roughens the wall pressure
+    /// (docs/performance.md, "The PPE's stopping rule").
+    #[serde(default)]
+    pub divergence_error: f64,
     /// CG iteration cap (count); reaching it stops the run with an error. Default 10000.
     #[serde(default = "default_max_iter")]
     pub max_iterations: usize,
@@ -173,6 +182,7 @@ impl Default for Ppe {
         Self {
             alpha: 0.0,
             tolerance: default_tolerance(),
+            divergence_error: 0.0,
             max_iterations: default_max_iter(),
             preconditioner: PreconditionerKind::Jacobi,
             memory_fade: None,

@@ -209,3 +209,116 @@ pub fn bench(cases: &Path, steps: u64, threads: usize) -> Result<()> {
     )?;
     Ok(())
 }
+
+/// The project against its speed peer in one run: the shipped standard case
+/// (cases/bench_dam_break_2d.toml, its own settings, the whole simulated time), then the
+/// peer script (SPlisHSPlasH DFSPH on the same flow, `../shared/peers/
+/// run_splishsplash.sh`), and the ratio of their wall times per simulated second. The
+/// peer's own figure is its solver loop ("Time sum: SimStep"), so ours is the stepping
+/// loop alone: setup and output excluded on both sides.
+pub fn versus_peer(cases: &Path, threads: usize, peer: &Path, work: &Path) -> Result<()> {
+    let case = cases.join("bench_dam_break_2d.toml");
+    let lc = isph_case::load_file(&case, &[]).with_context(|| case.display().to_string())?;
+    let end = lc.time.end;
+    let setup = lc.build::<2>()?;
+    let n = setup.particles.len();
+    println!(
+        "isph bench --versus-peer: {} as shipped, {end} s simulated, {threads} threads, then {}",
+        case.display(),
+        peer.display()
+    );
+    let mut solver = Solver::new(setup.params.clone(), setup.particles)?;
+    let (mut steps, mut cg) = (0u64, 0usize);
+    let t0 = solver.phase_times();
+    let started = Instant::now();
+    while solver.time() < end - 1e-12 {
+        let r = solver.step(end - solver.time())?;
+        steps += 1;
+        cg += r.cg_iterations;
+    }
+    let wall = started.elapsed().as_secs_f64();
+    let t1 = solver.phase_times();
+    let ms = |a: f64, b: f64| 1e3 * (a - b) / steps as f64;
+    let ours = wall / end;
+    println!(
+        "isph:  N = {n}  {ours:.1} s wall per simulated s  {:.0} steps per simulated s (mean dt {:.2e} s)  \
+         {:.1} ms/step (neighbours {:.1}, assembly {:.1}, cg {:.1}, other {:.1})  CG {:.1} it/step  \
+         {} lost  peak RSS {}",
+        steps as f64 / end,
+        end / steps as f64,
+        1e3 * wall / steps as f64,
+        ms(t1.neighbours, t0.neighbours),
+        ms(t1.assembly, t0.assembly),
+        ms(t1.cg, t0.cg),
+        ms(t1.other, t0.other),
+        cg as f64 / steps as f64,
+        solver.state().n_lost,
+        peak_rss_mib()
+            .map(|m| format!("{m:.0} MiB"))
+            .unwrap_or_else(|| "n/a".into()),
+    );
+    if !peer.exists() {
+        anyhow::bail!(
+            "the peer script {} does not exist (pass --peer-script)",
+            peer.display()
+        );
+    }
+    std::fs::create_dir_all(work).with_context(|| work.display().to_string())?;
+    let out = std::process::Command::new("bash")
+        .arg(peer)
+        .arg("dfsph")
+        .arg(work)
+        .output()
+        .with_context(|| format!("running {}", peer.display()))?;
+    let text = String::from_utf8_lossy(&out.stdout);
+    if !out.status.success() {
+        anyhow::bail!(
+            "the peer script {} failed ({}): {}{}",
+            peer.display(),
+            out.status,
+            text,
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    for line in text.lines() {
+        println!("peer:  {}", line.trim());
+    }
+    let peer_ms = parse_simstep_ms(&text).with_context(|| {
+        format!(
+            "no 'Time sum: SimStep: X ms' in the peer's output (log: {})",
+            work.join("log").display()
+        )
+    })?;
+    let theirs = peer_ms / 1e3;
+    println!(
+        "ratio: isph {ours:.1} s / DFSPH {theirs:.1} s per simulated s = {:.2} (goal: at most 1, then 0.33)",
+        ours / theirs
+    );
+    Ok(())
+}
+
+/// X from the peer's line `... Time sum: SimStep: X ms ...` (SPlisHSPlasH's timing
+/// summary; the milliseconds of its solver loop).
+fn parse_simstep_ms(text: &str) -> Option<f64> {
+    let line = text.lines().find(|l| l.contains("Time sum"))?;
+    let after = line.split("SimStep").nth(1)?;
+    after
+        .split(|c: char| !(c.is_ascii_digit() || c == '.' || c == 'e' || c == '-'))
+        .find(|s| !s.is_empty() && s.parse::<f64>().is_ok())?
+        .parse()
+        .ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_simstep_ms;
+
+    #[test]
+    fn the_peers_timing_line_is_read() {
+        assert_eq!(
+            parse_simstep_ms("[12:00:01] [INFO] Time sum: SimStep: 44412.3 ms\nother"),
+            Some(44412.3)
+        );
+        assert_eq!(parse_simstep_ms("nothing here"), None);
+    }
+}

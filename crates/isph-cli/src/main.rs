@@ -101,6 +101,17 @@ enum Command {
         /// four configurations, with peak memory.
         #[arg(long)]
         spheric: bool,
+        /// Instead: the shipped standard case over its whole simulated time, then the
+        /// speed peer (SPlisHSPlasH DFSPH on the same flow) by `--peer-script`, and the
+        /// ratio of their wall times per simulated second.
+        #[arg(long)]
+        versus_peer: bool,
+        /// The peer script (`run_splishsplash.sh dfsph WORKDIR`).
+        #[arg(long, default_value = "../shared/peers/run_splishsplash.sh")]
+        peer_script: PathBuf,
+        /// The peer's working folder (its virtual environment and output).
+        #[arg(long, default_value = "target/peer")]
+        peer_dir: PathBuf,
     },
 }
 
@@ -241,10 +252,15 @@ fn main() -> Result<()> {
             cases,
             standard,
             spheric,
+            versus_peer,
+            peer_script,
+            peer_dir,
         } => {
             let pool = pool(threads)?;
             let n = pool.current_num_threads();
-            if spheric {
+            if versus_peer {
+                pool.install(|| bench::versus_peer(&cases, n, &peer_script, &peer_dir))
+            } else if spheric {
                 pool.install(|| bench::spheric(&cases, steps, n))
             } else if standard {
                 pool.install(|| bench::standard(&cases, steps, n))

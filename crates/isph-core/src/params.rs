@@ -85,6 +85,9 @@ pub enum Preconditioner {
 pub struct CgParams {
     /// Relative tolerance on ‖r‖₂/‖b‖₂.
     pub tolerance: f64,
+    /// The divergence error a solve may leave, RMS of r Δt/ρ0 over the unknowns
+    /// (1/s; 0: the relative tolerance alone).
+    pub divergence_error: f64,
     /// Iteration cap; reaching it is an error.
     pub max_iterations: usize,
     /// Preconditioner.

@@ -425,7 +425,7 @@ impl<const D: usize> Solver<D> {
         }
         self.assemble(dt, alpha);
         let t2 = std::time::Instant::now();
-        let res = self.solve_ppe()?;
+        let res = self.solve_ppe(dt)?;
         let t3 = std::time::Instant::now();
         let max_speed = self.correct_and_advect(dt)?;
         self.state.nu_t_max = nu_t_max;
@@ -1063,7 +1063,7 @@ impl<const D: usize> Solver<D> {
     }
 
     /// Step 7: Jacobi-PCG, warm-started from the last pressure (spec §4.6).
-    fn solve_ppe(&mut self) -> Result<pcg::PcgResult, SolverError> {
+    fn solve_ppe(&mut self, dt: f64) -> Result<pcg::PcgResult, SolverError> {
         let sc = &mut self.scratch;
         let p = &self.state.particles;
         let n = p.len();
@@ -1103,6 +1103,30 @@ impl<const D: usize> Solver<D> {
             }
         };
         let (step, time, tolerance) = (self.state.step, self.state.time, self.params.cg.tolerance);
+        // The relative tolerance that leaves at most the case's divergence error
+        // (`CgParams::divergence_error`): RMS(r) Δt/ρ0 ≤ η, i.e. ‖r‖ ≤ η ρ0 √N / Δt.
+        let n_unknowns = sc.active.iter().filter(|a| **a).count();
+        // The paper's scheme solves the whole pressure each step, not an increment whose
+        // leftover the next step's source takes up: it keeps the relative tolerance.
+        let eta = if self.params.scheme.incremental() {
+            self.params.cg.divergence_error
+        } else {
+            0.0
+        };
+        let eta_abs = eta * self.params.rho0 * (n_unknowns as f64).sqrt() / dt;
+        let tol_for = |b: &[f64]| -> f64 {
+            if eta_abs == 0.0 {
+                return tolerance;
+            }
+            let bnorm = b.iter().map(|v| v * v).sum::<f64>().sqrt();
+            if bnorm > 0.0 {
+                tolerance.max((eta_abs / bnorm).min(0.5))
+            } else {
+                tolerance
+            }
+        };
+        let tol_alpha = tol_for(&sc.rhs_alpha);
+        let tol_div = tol_for(&sc.rhs);
         let cg_failed = |r: &pcg::PcgResult| SolverError::CgNotConverged {
             step,
             time,
@@ -1125,7 +1149,7 @@ impl<const D: usize> Solver<D> {
                 &a,
                 &sc.rhs_alpha,
                 &mut sc.x_alpha,
-                self.params.cg.tolerance,
+                tol_alpha,
                 self.params.cg.max_iterations,
                 &mut sc.pcg,
                 amg.as_deref_mut(),
@@ -1139,7 +1163,7 @@ impl<const D: usize> Solver<D> {
             &a,
             &sc.rhs,
             &mut sc.x,
-            self.params.cg.tolerance,
+            tol_div,
             self.params.cg.max_iterations,
             &mut sc.pcg,
             amg,
@@ -1671,6 +1695,7 @@ mod tests {
             time_stepping: TimeStepping::Fixed { dt: 1e-4 },
             cg: CgParams {
                 tolerance: 1e-9,
+                divergence_error: 0.0,
                 max_iterations: 1000,
                 preconditioner: Preconditioner::Jacobi,
             },
