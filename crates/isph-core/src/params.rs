@@ -214,6 +214,12 @@ impl<const D: usize> Params<D> {
         pos(self.h, "h")?;
         pos(self.rho0, "rho0")?;
         pos(self.cg.tolerance, "cg tolerance")?;
+        if !(self.cg.divergence_error.is_finite() && self.cg.divergence_error >= 0.0) {
+            return Err(format!(
+                "cg divergence_error must be finite and ≥ 0, got {}",
+                self.cg.divergence_error
+            ));
+        }
         pos(self.time_stepping.dt_ref(), "dt")?;
         if !(self.nu.is_finite() && self.nu >= 0.0) {
             return Err(format!("nu must be non-negative, got {}", self.nu));

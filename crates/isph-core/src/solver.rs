@@ -1105,7 +1105,6 @@ impl<const D: usize> Solver<D> {
         let (step, time, tolerance) = (self.state.step, self.state.time, self.params.cg.tolerance);
         // The relative tolerance that leaves at most the case's divergence error
         // (`CgParams::divergence_error`): RMS(r) Δt/ρ0 ≤ η, i.e. ‖r‖ ≤ η ρ0 √N / Δt.
-        let n_unknowns = sc.active.iter().filter(|a| **a).count();
         // The paper's scheme solves the whole pressure each step, not an increment whose
         // leftover the next step's source takes up: it keeps the relative tolerance.
         let eta = if self.params.scheme.incremental() {
@@ -1113,7 +1112,12 @@ impl<const D: usize> Solver<D> {
         } else {
             0.0
         };
-        let eta_abs = eta * self.params.rho0 * (n_unknowns as f64).sqrt() / dt;
+        let eta_abs = if eta > 0.0 {
+            let n_unknowns = sc.active.iter().filter(|a| **a).count();
+            eta * self.params.rho0 * (n_unknowns as f64).sqrt() / dt
+        } else {
+            0.0
+        };
         let tol_for = |b: &[f64]| -> f64 {
             if eta_abs == 0.0 {
                 return tolerance;
