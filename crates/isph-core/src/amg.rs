@@ -6,7 +6,7 @@
 //! PPE is a particle Laplacian, so geometry gives well-shaped aggregates at no search
 //! cost. The prolongation is piecewise constant and the coarse operators are Galerkin,
 //! A_c = Pᵀ A P. One application is a symmetric V(1,1) cycle with damped-Jacobi
-//! smoothing and a dense Cholesky solve on the coarsest level, so it is an SPD
+//! smoothing and an envelope Cholesky solve on the coarsest level, so it is an SPD
 //! preconditioner for CG. The cycle's two fine-level products use a compact f32 copy
 //! of the fine matrix (nonzero couplings only); the CG's own product stays in f64, so
 //! the converged pressure is that of the f64 system. Setup runs every step (the matrix
@@ -20,7 +20,7 @@ use rayon::prelude::*;
 
 /// Damping of the Jacobi smoother.
 const OMEGA: f64 = 0.65;
-/// Stop coarsening at this many unknowns (then a dense Cholesky solve).
+/// Stop coarsening at this many unknowns (then an envelope Cholesky solve).
 const COARSEST: usize = 400;
 /// At most this many levels below the fine one.
 const MAX_LEVELS: usize = 12;
@@ -58,6 +58,8 @@ pub struct Amg {
     /// Scratch of the Galerkin products, one per fixed row chunk.
     chunks: Vec<RowChunk>,
     chol: Vec<f64>,
+    /// First nonzero column of each row of the coarsest operator (its envelope).
+    chol_first: Vec<usize>,
     chol_ok: bool,
     fine_r: Vec<f64>,
     /// The fine matrix's nonzero off-diagonal couplings as (column, f32 value), row
@@ -159,7 +161,7 @@ impl Amg {
                     self.chol[i * m + l.col[k] as usize] = l.val[k];
                 }
             }
-            self.chol_ok = cholesky(&mut self.chol, m);
+            self.chol_ok = cholesky(&mut self.chol, m, &mut self.chol_first);
         }
     }
 
@@ -270,7 +272,7 @@ impl Amg {
             l.x.resize(l.n, 0.0);
             if self.chol_ok {
                 l.x.copy_from_slice(&l.b);
-                cholesky_solve(&self.chol, l.n, &mut l.x);
+                cholesky_solve(&self.chol, l.n, &self.chol_first, &mut l.x);
             } else {
                 // Singular coarsest operator (no Dirichlet row in reach): Jacobi sweeps.
                 l.x.iter_mut().for_each(|v| *v = 0.0);
@@ -492,45 +494,53 @@ fn galerkin_coarse(fine: &Level, parent: &[u32], lvl: &mut Level, chunks: &mut V
     join_rows(lvl, chunks);
 }
 
-/// In-place Cholesky (lower triangle) of a dense SPD m×m matrix; false if not SPD.
-fn cholesky(a: &mut [f64], m: usize) -> bool {
-    for j in 0..m {
-        let mut d = a[j * m + j];
-        for k in 0..j {
-            d -= a[j * m + k] * a[j * m + k];
+/// In-place envelope (profile) Cholesky of a dense-stored SPD m×m matrix, lower
+/// triangle: `first[i]` is the first nonzero column of row i, which L keeps (George &
+/// Liu 1981, ch. 4), so the work is Σ_i (i − first[i])² rather than m³/3. False if not
+/// SPD. Only exact zeros are skipped, so the factor is the dense one.
+fn cholesky(a: &mut [f64], m: usize, first: &mut Vec<usize>) -> bool {
+    first.clear();
+    first.extend((0..m).map(|i| (0..i).find(|&k| a[i * m + k] != 0.0).unwrap_or(i)));
+    for i in 0..m {
+        let fi = first[i];
+        // Row i of L: L_ij for first[i] ≤ j < i, then the diagonal.
+        for j in fi..i {
+            let f = fi.max(first[j]);
+            let mut s = a[i * m + j];
+            for k in f..j {
+                s -= a[i * m + k] * a[j * m + k];
+            }
+            a[i * m + j] = s / a[j * m + j];
+        }
+        let mut d = a[i * m + i];
+        for k in fi..i {
+            d -= a[i * m + k] * a[i * m + k];
         }
         // Not SPD (or NaN): fall back.
         if d.is_nan() || d <= 0.0 {
             return false;
         }
-        let d = d.sqrt();
-        a[j * m + j] = d;
-        for i in j + 1..m {
-            let mut s = a[i * m + j];
-            for k in 0..j {
-                s -= a[i * m + k] * a[j * m + k];
-            }
-            a[i * m + j] = s / d;
-        }
+        a[i * m + i] = d.sqrt();
     }
     true
 }
 
-/// Solve L Lᵀ x = b in place.
-fn cholesky_solve(l: &[f64], m: usize, x: &mut [f64]) {
+/// Solve L Lᵀ x = b in place (L from [`cholesky`], with its envelope `first`); both
+/// sweeps run along L's rows.
+fn cholesky_solve(l: &[f64], m: usize, first: &[usize], x: &mut [f64]) {
     for i in 0..m {
         let mut s = x[i];
-        for k in 0..i {
+        for k in first[i]..i {
             s -= l[i * m + k] * x[k];
         }
         x[i] = s / l[i * m + i];
     }
     for i in (0..m).rev() {
-        let mut s = x[i];
-        for k in i + 1..m {
-            s -= l[k * m + i] * x[k];
+        x[i] /= l[i * m + i];
+        let xi = x[i];
+        for k in first[i]..i {
+            x[k] -= l[i * m + k] * xi;
         }
-        x[i] = s / l[i * m + i];
     }
 }
 
@@ -538,6 +548,43 @@ fn cholesky_solve(l: &[f64], m: usize, x: &mut [f64]) {
 mod tests {
     use super::*;
     use crate::pcg::{solve, PcgScratch};
+
+    #[test]
+    fn envelope_cholesky_solves_a_banded_spd_system() {
+        // An SPD matrix with a ragged envelope (rows start at different columns).
+        let m = 40;
+        let mut a = vec![0.0; m * m];
+        for i in 0..m {
+            a[i * m + i] = 4.0 + (i % 3) as f64;
+            let w = 1 + i % 5;
+            for j in i.saturating_sub(w)..i {
+                let v = -0.3 / (1.0 + (i - j) as f64);
+                a[i * m + j] = v;
+                a[j * m + i] = v;
+            }
+        }
+        let x_exact: Vec<f64> = (0..m).map(|i| (i as f64 * 0.37).cos()).collect();
+        let b: Vec<f64> = (0..m)
+            .map(|i| (0..m).map(|j| a[i * m + j] * x_exact[j]).sum())
+            .collect();
+        let mut l = a.clone();
+        let mut first = Vec::new();
+        assert!(cholesky(&mut l, m, &mut first));
+        // The envelope is the rows' first nonzero columns, and L keeps it.
+        assert_eq!(first[10], 10 - (1 + 10 % 5));
+        let mut x = b.clone();
+        cholesky_solve(&l, m, &first, &mut x);
+        let err = x
+            .iter()
+            .zip(&x_exact)
+            .map(|(p, q)| (p - q).abs())
+            .fold(0.0, f64::max);
+        assert!(err < 1e-12, "max error {err}");
+        // Not SPD: refused.
+        let mut bad = a.clone();
+        bad[5 * m + 5] = -1.0;
+        assert!(!cholesky(&mut bad, m, &mut first));
+    }
 
     type Problem = (
         Vec<usize>,
