@@ -280,6 +280,7 @@ impl LoadedCase {
             },
             cg: CgParams {
                 tolerance: c.ppe.tolerance,
+                alpha_tolerance: c.ppe.alpha_tolerance,
                 divergence_error: c.ppe.divergence_error,
                 max_iterations: c.ppe.max_iterations,
                 preconditioner: match c.ppe.preconditioner {

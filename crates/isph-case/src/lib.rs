@@ -247,6 +247,12 @@ impl LoadedCase {
                 format!("must lie in (0, 1), got {}", c.ppe.tolerance),
             ));
         }
+        if !(c.ppe.alpha_tolerance > 0.0 && c.ppe.alpha_tolerance < 1.0) {
+            return Err(self.invalid(
+                "ppe.alpha_tolerance",
+                format!("must lie in (0, 1), got {}", c.ppe.alpha_tolerance),
+            ));
+        }
         if !(c.ppe.divergence_error.is_finite() && c.ppe.divergence_error >= 0.0) {
             return Err(self.invalid(
                 "ppe.divergence_error",

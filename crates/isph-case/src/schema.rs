@@ -128,6 +128,13 @@ pub struct Ppe {
     /// CG relative tolerance ‖r‖/‖b‖ (dimensionless). Default 1e-9.
     #[serde(default = "default_tolerance")]
     pub tolerance: f64,
+    /// With `scheme = "isph"`: the CG relative tolerance of the α part, the density
+    /// relaxation solved apart each step (dimensionless). The part relaxes the
+    /// fraction α of the density error per step; a relative residual ε leaves ε of
+    /// that fraction; the looser of this and `tolerance` applies. Default 1e-3
+    /// (docs/performance.md, "The α part's tolerance").
+    #[serde(default = "default_alpha_tolerance")]
+    pub alpha_tolerance: f64,
     /// The divergence error the PPE solve may leave (1/s, ≥ 0; 0: off): with
     /// `scheme = "isph"` each solve also stops once the RMS of its residual r over the
     /// unknowns, as the velocity divergence it leaves, r Δt/ρ0, is at most this (the
@@ -182,6 +189,7 @@ impl Default for Ppe {
         Self {
             alpha: 0.0,
             tolerance: default_tolerance(),
+            alpha_tolerance: default_alpha_tolerance(),
             divergence_error: 0.0,
             max_iterations: default_max_iter(),
             preconditioner: PreconditionerKind::Jacobi,
@@ -587,6 +595,10 @@ fn default_h_over_d0() -> f64 {
 fn default_wall_layers() -> u32 {
     4
 }
+fn default_alpha_tolerance() -> f64 {
+    1e-3
+}
+
 fn default_tolerance() -> f64 {
     1e-9
 }

@@ -332,3 +332,17 @@ fn courant_numbers_are_bounded_and_only_with_cfl_steps() {
         isph_core::TimeStepping::Fixed { dt: 1e-3 }
     );
 }
+
+#[test]
+fn alpha_tolerance_defaults_to_1e_3_and_is_checked() {
+    let c = load_str(HYDRO, &[]).unwrap();
+    assert_eq!(c.ppe.alpha_tolerance, 1e-3);
+    let p = c.build::<2>().unwrap().params;
+    assert_eq!(p.cg.alpha_tolerance, 1e-3);
+    for bad in ["0", "1", "-1e-3", "nan"] {
+        let e = load_str(HYDRO, &[format!("ppe.alpha_tolerance={bad}")])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("ppe.alpha_tolerance"), "{bad}: {e}");
+    }
+}

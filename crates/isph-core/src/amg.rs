@@ -570,8 +570,8 @@ mod tests {
         let mut l = a.clone();
         let mut first = Vec::new();
         assert!(cholesky(&mut l, m, &mut first));
-        // The envelope is the rows' first nonzero columns, and L keeps it.
-        assert_eq!(first[10], 10 - (1 + 10 % 5));
+        // The envelope is the rows' first nonzero columns (row 12 starts 3 before it).
+        assert_eq!(first[12], 12 - (1 + 12 % 5));
         let mut x = b.clone();
         cholesky_solve(&l, m, &first, &mut x);
         let err = x

@@ -85,6 +85,10 @@ pub enum Preconditioner {
 pub struct CgParams {
     /// Relative tolerance on ‖r‖₂/‖b‖₂.
     pub tolerance: f64,
+    /// Relative tolerance of the shipped scheme's α part (its density relaxation),
+    /// ‖r‖₂/‖b‖₂: the part relaxes the fraction α of the density error per step, and a
+    /// relative residual ε leaves ε of that fraction.
+    pub alpha_tolerance: f64,
     /// The divergence error a solve may leave, RMS of r Δt/ρ0 over the unknowns
     /// (1/s; 0: the relative tolerance alone).
     pub divergence_error: f64,
@@ -214,6 +218,7 @@ impl<const D: usize> Params<D> {
         pos(self.h, "h")?;
         pos(self.rho0, "rho0")?;
         pos(self.cg.tolerance, "cg tolerance")?;
+        pos(self.cg.alpha_tolerance, "cg alpha_tolerance")?;
         if !(self.cg.divergence_error.is_finite() && self.cg.divergence_error >= 0.0) {
             return Err(format!(
                 "cg divergence_error must be finite and ≥ 0, got {}",

@@ -1129,7 +1129,7 @@ impl<const D: usize> Solver<D> {
                 tolerance
             }
         };
-        let tol_alpha = tol_for(&sc.rhs_alpha);
+        let tol_alpha = tol_for(&sc.rhs_alpha).max(self.params.cg.alpha_tolerance);
         let tol_div = tol_for(&sc.rhs);
         let cg_failed = |r: &pcg::PcgResult| SolverError::CgNotConverged {
             step,
@@ -1699,6 +1699,7 @@ mod tests {
             time_stepping: TimeStepping::Fixed { dt: 1e-4 },
             cg: CgParams {
                 tolerance: 1e-9,
+                alpha_tolerance: 1e-9,
                 divergence_error: 0.0,
                 max_iterations: 1000,
                 preconditioner: Preconditioner::Jacobi,
