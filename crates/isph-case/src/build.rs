@@ -279,7 +279,7 @@ impl LoadedCase {
                 crate::schema::Stepping::Fixed => TimeStepping::Fixed { dt: c.dt() },
             },
             cg: CgParams {
-                tolerance: c.ppe.tolerance,
+                tolerance: c.tolerance(),
                 alpha_tolerance: c.ppe.alpha_tolerance,
                 divergence_error: c.ppe.divergence_error,
                 max_iterations: c.ppe.max_iterations,

@@ -241,10 +241,10 @@ impl LoadedCase {
         if !(c.ppe.alpha.is_finite() && c.ppe.alpha >= 0.0) {
             return Err(self.invalid("ppe.alpha", format!("must be ≥ 0, got {}", c.ppe.alpha)));
         }
-        if !(c.ppe.tolerance > 0.0 && c.ppe.tolerance < 1.0) {
+        if !(c.tolerance() > 0.0 && c.tolerance() < 1.0) {
             return Err(self.invalid(
                 "ppe.tolerance",
-                format!("must lie in (0, 1), got {}", c.ppe.tolerance),
+                format!("must lie in (0, 1), got {}", c.tolerance()),
             ));
         }
         if !(c.ppe.alpha_tolerance > 0.0 && c.ppe.alpha_tolerance < 1.0) {

@@ -69,6 +69,14 @@ impl Case {
     pub fn cfl(&self) -> f64 {
         self.time.cfl.unwrap_or(DEFAULT_CFL)
     }
+    /// `ppe.tolerance` or its scheme's default (1e-6 for the increment of
+    /// `scheme = "isph"`, 1e-9 for the paper's whole-pressure solve).
+    pub fn tolerance(&self) -> f64 {
+        self.ppe.tolerance.unwrap_or(match self.scheme {
+            SchemeKind::Isph => 1e-6,
+            SchemeKind::Asai2012 => 1e-9,
+        })
+    }
     /// `free_surface.criterion` or its scheme's default.
     pub fn surface_test(&self) -> SurfaceTest {
         self.free_surface.criterion.unwrap_or(match self.scheme {
@@ -125,9 +133,12 @@ pub struct Ppe {
     /// `time.dt`; 0 is the original divergence-free ISPH. Default 0.
     #[serde(default)]
     pub alpha: f64,
-    /// CG relative tolerance ‖r‖/‖b‖ (dimensionless). Default 1e-9.
-    #[serde(default = "default_tolerance")]
-    pub tolerance: f64,
+    /// CG relative tolerance ‖r‖/‖b‖ (dimensionless). Default 1e-6 with
+    /// `scheme = "isph"` (the increment's: its leftover enters the next step's
+    /// source), 1e-9 with `scheme = "asai2012"` (the whole pressure each step: at 1e-6
+    /// the paper's still tank reads p_bottom 3.3 % low). See [`Case::tolerance`].
+    #[serde(default)]
+    pub tolerance: Option<f64>,
     /// With `scheme = "isph"`: the CG relative tolerance of the α part, the density
     /// relaxation solved apart each step (dimensionless). The part relaxes the
     /// fraction α of the density error per step; a relative residual ε leaves ε of
@@ -188,7 +199,7 @@ impl Default for Ppe {
     fn default() -> Self {
         Self {
             alpha: 0.0,
-            tolerance: default_tolerance(),
+            tolerance: None,
             alpha_tolerance: default_alpha_tolerance(),
             divergence_error: 0.0,
             max_iterations: default_max_iter(),
@@ -599,9 +610,6 @@ fn default_alpha_tolerance() -> f64 {
     1e-3
 }
 
-fn default_tolerance() -> f64 {
-    1e-9
-}
 fn default_max_iter() -> usize {
     10_000
 }

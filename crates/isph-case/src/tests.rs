@@ -334,11 +334,21 @@ fn courant_numbers_are_bounded_and_only_with_cfl_steps() {
 }
 
 #[test]
-fn alpha_tolerance_defaults_to_1e_3_and_is_checked() {
+fn cg_tolerances_default_by_scheme_and_are_checked() {
     let c = load_str(HYDRO, &[]).unwrap();
     assert_eq!(c.ppe.alpha_tolerance, 1e-3);
     let p = c.build::<2>().unwrap().params;
     assert_eq!(p.cg.alpha_tolerance, 1e-3);
+    // The increment's tolerance, and the paper's whole-pressure solve's.
+    assert_eq!(p.cg.tolerance, 1e-6);
+    let paper = load_str(HYDRO, &["scheme=\"asai2012\"".into()]).unwrap();
+    assert_eq!(paper.build::<2>().unwrap().params.cg.tolerance, 1e-9);
+    let set = load_str(HYDRO, &["ppe.tolerance=1e-8".into()]).unwrap();
+    assert_eq!(set.build::<2>().unwrap().params.cg.tolerance, 1e-8);
+    assert!(load_str(HYDRO, &["ppe.tolerance=2".into()])
+        .unwrap_err()
+        .to_string()
+        .contains("ppe.tolerance"));
     for bad in ["0", "1", "-1e-3", "nan"] {
         let e = load_str(HYDRO, &[format!("ppe.alpha_tolerance={bad}")])
             .unwrap_err()

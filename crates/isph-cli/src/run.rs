@@ -35,7 +35,7 @@ pub fn check<const D: usize>(case: &LoadedCase) -> Result<()> {
     println!(
         "ppe             alpha {}, tolerance {:.1e}, reference density {:.3} kg/m^3",
         case.ppe.alpha,
-        case.ppe.tolerance,
+        case.tolerance(),
         solver.reference_density()
     );
     println!("projection      {}", projection(&setup.params));
