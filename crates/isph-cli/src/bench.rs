@@ -264,10 +264,12 @@ pub fn versus_peer(cases: &Path, threads: usize, peer: &Path, work: &Path) -> Re
         );
     }
     std::fs::create_dir_all(work).with_context(|| work.display().to_string())?;
+    // The script changes into its folder before it writes there: pass it absolute.
+    let work = std::fs::canonicalize(work).with_context(|| work.display().to_string())?;
     let out = std::process::Command::new("bash")
         .arg(peer)
         .arg("dfsph")
-        .arg(work)
+        .arg(&work)
         .output()
         .with_context(|| format!("running {}", peer.display()))?;
     let text = String::from_utf8_lossy(&out.stdout);

@@ -6,7 +6,8 @@
 //! PPE is a particle Laplacian, so geometry gives well-shaped aggregates at no search
 //! cost. The prolongation is piecewise constant and the coarse operators are Galerkin,
 //! A_c = Pᵀ A P. One application is a symmetric V(1,1) cycle with damped-Jacobi
-//! smoothing and an envelope Cholesky solve on the coarsest level, so it is an SPD
+//! smoothing, over-corrected coarse corrections (`OVER_CORRECTION`) and an envelope
+//! Cholesky solve on the coarsest level, so it is an SPD
 //! preconditioner for CG. The cycle's two fine-level products use a compact f32 copy
 //! of the fine matrix (nonzero couplings only); the CG's own product stays in f64, so
 //! the converged pressure is that of the f64 system. Setup runs every step (the matrix
@@ -20,6 +21,16 @@ use rayon::prelude::*;
 
 /// Damping of the Jacobi smoother.
 const OMEGA: f64 = 0.65;
+/// Over-correction of the coarse-grid corrections in a hierarchy of more than one coarse
+/// level: the prolonged correction is scaled by this factor. A piecewise-constant
+/// prolongation underestimates a smooth error's amplitude, and the scaling restores
+/// most of it (over-correction, Blaheta 1986; Braess 1995). Fewer CG
+/// iterations per step at 1.5 against 1: the standard dam break 23.4 → 16.1, Zhou at
+/// d0 = 0.01 22.1 → 16.4, the still tank 14.7 → 11.8, SPHERIC at d0 = 0.04 (3D) 14.8 →
+/// 13.5 (1.7: 16.2 and 14.7 on the first and last). A two-level hierarchy, whose one coarse level is
+/// solved exactly, keeps 1 (the small dam break: 11.3 at 1, 12.1 at 1.5). The cycle
+/// stays symmetric, so it is still an SPD preconditioner.
+const OVER_CORRECTION: f64 = 1.5;
 /// Stop coarsening at this many unknowns (then an envelope Cholesky solve).
 const COARSEST: usize = 400;
 /// At most this many levels below the fine one.
@@ -248,10 +259,11 @@ impl Amg {
         // Prolong and correct; rows outside the PPE are identity rows.
         let fp = &self.fine_parent;
         let x1 = &self.levels[0].x;
+        let oc = if self.depth > 1 { OVER_CORRECTION } else { 1.0 };
         z.par_iter_mut().enumerate().for_each(|(i, zi)| {
             let p = fp[i];
             if p != u32::MAX {
-                *zi += x1[p as usize];
+                *zi += oc * x1[p as usize];
             }
         });
         // Post-smoothing.
@@ -312,10 +324,11 @@ impl Amg {
         let (head, tail) = self.levels.split_at_mut(d + 1);
         let (f, c) = (&mut head[d], &tail[0]);
         let parent = &self.parents[d];
+        let oc = OVER_CORRECTION;
         f.x.par_iter_mut()
             .with_min_len(MIN_ROWS)
             .enumerate()
-            .for_each(|(i, x)| *x += c.x[parent[i] as usize]);
+            .for_each(|(i, x)| *x += oc * c.x[parent[i] as usize]);
         residual(f);
         let (r, diag) = (&f.r, &f.diag);
         f.x.par_iter_mut()
