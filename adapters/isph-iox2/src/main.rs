@@ -50,7 +50,14 @@ enum Command {
     },
 }
 
-fn main() -> Result<()> {
+fn main() -> std::process::ExitCode {
+    match run_main() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => isph_runner::report_error(e.as_ref()),
+    }
+}
+
+fn run_main() -> Result<()> {
     let Command::Run {
         case,
         prefix,

@@ -242,7 +242,8 @@ impl Ros2Plugin {
     pub fn new(settings: &Ros2Settings, meta: &Metadata) -> Result<Self, Ros2Error> {
         let ns = settings
             .namespace
-            .clone()
+            .as_deref()
+            .map(isph_case::ros_namespace_absolute)
             .unwrap_or_else(|| DEFAULT_NAMESPACE.to_string());
         let topics = Topics::new(&ns, meta)?;
         let domain = domain_id(settings.domain_id)?;

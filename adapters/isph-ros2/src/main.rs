@@ -46,7 +46,14 @@ enum Command {
     },
 }
 
-fn main() -> Result<()> {
+fn main() -> std::process::ExitCode {
+    match run_main() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => isph_runner::report_error(e.as_ref()),
+    }
+}
+
+fn run_main() -> Result<()> {
     let Command::Run {
         case,
         namespace,
@@ -71,6 +78,8 @@ fn main() -> Result<()> {
         || PluginSpec::Ros2(Ros2Settings::default()),
     );
     if let Some(ns) = namespace {
+        // Relative as rclcpp and rclpy take it: `bar` is `/bar`.
+        let ns = isph_case::ros_namespace_absolute(&ns);
         isph_case::ros_namespace_ok(&ns).map_err(|why| anyhow::anyhow!("--namespace: {why}"))?;
         s.namespace = Some(ns);
     }

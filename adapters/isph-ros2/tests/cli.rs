@@ -27,7 +27,7 @@ fn malformed_names_are_rejected_before_the_run_starts() {
     let o = out.to_str().unwrap();
     for (args, expect) in [
         (vec!["--namespace", "/bad name"], "--namespace"),
-        (vec!["--namespace", "relative/ns"], "absolute"),
+        (vec!["--namespace", "relative/9ns"], "segment `9ns`"),
         (vec!["--namespace", "/a//b"], "segment"),
         (
             vec!["--set", r#"plugins=[{kind="ros2", namespace="/2d"}]"#],
@@ -57,7 +57,8 @@ fn run_without_subscribers_goes_to_its_end() {
         "--domain-id",
         "43",
         "--namespace",
-        "/isph_test/alone",
+        // Relative, as rclcpp and rclpy accept it: made /isph_test/alone.
+        "isph_test/alone",
         "--set",
         "particles.d0=0.04",
         "--set",

@@ -382,7 +382,7 @@ impl LoadedCase {
             }
             if let PluginSpec::Ros2(x) = p {
                 if let Some(ns) = &x.namespace {
-                    if let Err(why) = ros_namespace_ok(ns) {
+                    if let Err(why) = ros_namespace_ok(&ros_namespace_absolute(ns)) {
                         return Err(self.invalid(&format!("plugins.{i}.namespace"), why));
                     }
                 }
@@ -454,6 +454,16 @@ impl LoadedCase {
             }
         }
         Ok(())
+    }
+}
+
+/// A ROS namespace made absolute as rclcpp and rclpy make a node's: `bar` is `/bar`;
+/// an absolute one is returned as it is. Check the result with [`ros_namespace_ok`].
+pub fn ros_namespace_absolute(ns: &str) -> String {
+    if ns.starts_with('/') {
+        ns.to_string()
+    } else {
+        format!("/{ns}")
     }
 }
 

@@ -356,3 +356,15 @@ fn cg_tolerances_default_by_scheme_and_are_checked() {
         assert!(e.contains("ppe.alpha_tolerance"), "{bad}: {e}");
     }
 }
+
+#[test]
+fn a_relative_ros_namespace_is_made_absolute() {
+    assert_eq!(crate::ros_namespace_absolute("bar"), "/bar");
+    assert_eq!(crate::ros_namespace_absolute("a/b"), "/a/b");
+    assert_eq!(crate::ros_namespace_absolute("/isph"), "/isph");
+    // A case entry may name it relative too; a bad segment is still refused.
+    let set = |ns: &str| format!("plugins=[{{kind=\"ros2\", namespace=\"{ns}\"}}]");
+    assert!(load_str(HYDRO, &[set("bar")]).is_ok());
+    let e = load_str(HYDRO, &[set("bar/2d")]).unwrap_err().to_string();
+    assert!(e.contains("plugins.0.namespace"), "{e}");
+}

@@ -159,7 +159,14 @@ fn load(case: &Path, set: &[String]) -> Result<isph_case::LoadedCase> {
     isph_case::load_file(case, set).with_context(|| format!("case {}", case.display()))
 }
 
-fn main() -> Result<()> {
+fn main() -> std::process::ExitCode {
+    match run_main() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => isph_runner::report_error(e.as_ref()),
+    }
+}
+
+fn run_main() -> Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::Run {
@@ -176,9 +183,21 @@ fn main() -> Result<()> {
             let out = out.unwrap_or_else(|| PathBuf::from("out").join(&loaded.name));
             let pool = pool(threads)?;
             let n_threads = pool.current_num_threads();
-            pool.install(|| {
+            let s = pool.install(|| {
                 isph_runner::run(&loaded, case.parent(), &out, n_threads, true, &factories())
             })?;
+            // One line at the end, with a terminal or without (the progress bar is
+            // cleared; a log or a pipe gets this alone).
+            println!(
+                "{}: t = {} s in {} steps, {:.1} s wall on {} threads, {} lost; files in {}",
+                s.case,
+                s.t_end,
+                s.steps,
+                s.wall_time_s,
+                s.threads,
+                s.n_lost,
+                out.display()
+            );
             Ok(())
         }
         Command::Check { case, set } => {

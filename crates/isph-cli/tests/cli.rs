@@ -49,6 +49,16 @@ fn run_writes_probes_summary_and_frames() {
         "{}",
         String::from_utf8_lossy(&st.stderr)
     );
+    // Without a terminal (stdout is a pipe here) the run still ends with its one
+    // summary line: steps, wall time, where the files are.
+    let stdout = String::from_utf8_lossy(&st.stdout);
+    let last = stdout.lines().last().unwrap_or_default();
+    assert!(
+        last.starts_with("dam_break_2d: t = 0.01 s in ")
+            && last.contains(" steps, ")
+            && last.ends_with(&format!("files in {}", out.display())),
+        "{stdout}"
+    );
     let csv = std::fs::read_to_string(out.join("probes.csv")).unwrap();
     let mut lines = csv.lines();
     assert_eq!(lines.next().unwrap(), "t,front,p_corner,rho_a");
@@ -308,4 +318,28 @@ fn iceoryx2_plugin_with_the_feature_runs() {
         out.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// A user's error prints the message and its causes alone, also with `RUST_BACKTRACE=1`
+/// set (common among Rust users): no stack backtrace after it.
+#[test]
+fn a_malformed_case_prints_no_backtrace() {
+    let d = scratch("malformed_case");
+    let case = d.join("bad.toml");
+    std::fs::write(
+        &case,
+        "name = \"bad\"\ndimension = 2\n[particles]\nd0 = -1\n",
+    )
+    .unwrap();
+    let o = isph()
+        .args(["check", case.to_str().unwrap()])
+        .env("RUST_BACKTRACE", "1")
+        .current_dir(repo())
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.starts_with("Error: "), "{e}");
+    assert!(e.contains("missing field `time`"), "{e}");
+    assert!(!e.to_lowercase().contains("backtrace"), "{e}");
 }

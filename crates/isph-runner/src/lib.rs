@@ -45,6 +45,21 @@ pub enum RunError {
     },
 }
 
+/// Print a binary's error for a user and return the failure exit code: the message and
+/// its causes, one per line, and no stack backtrace, whatever `RUST_BACKTRACE` says
+/// (a malformed case is the user's error, not the program's). For `fn main() ->
+/// ExitCode` in place of returning the error from `main`, which prints anyhow's debug
+/// form with a backtrace.
+pub fn report_error(e: &(dyn std::error::Error + 'static)) -> std::process::ExitCode {
+    eprintln!("Error: {e}");
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        eprintln!("  caused by: {c}");
+        cause = c.source();
+    }
+    std::process::ExitCode::FAILURE
+}
+
 /// The rayon pool of a run: `threads` workers, or one per core when `None`. Results do
 /// not depend on the count.
 pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, RunError> {

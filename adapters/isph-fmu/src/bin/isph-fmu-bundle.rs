@@ -51,7 +51,22 @@ fn build_library() -> Result<PathBuf> {
         .join(format!("lib{}.so", model::MODEL_IDENTIFIER)))
 }
 
-fn main() -> Result<()> {
+fn main() -> std::process::ExitCode {
+    match run_main() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            // The message and its causes, no backtrace (a user's error; as
+            // `isph_runner::report_error`, which the FMU's dependencies leave out).
+            eprintln!("Error: {e}");
+            for c in e.chain().skip(1) {
+                eprintln!("  caused by: {c}");
+            }
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run_main() -> Result<()> {
     let cli = Cli::parse();
     if !cfg!(all(target_os = "linux", target_arch = "x86_64")) {
         bail!("this bundler packs x86_64-linux binaries only");
