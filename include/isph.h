@@ -216,10 +216,12 @@ void isph_component_free(struct IsphComponent *h);
 /*
  The text of the last error on this handle, NUL-terminated.
 
- @param buf     receives the text; may be NULL when `len` is 0 (to query `needed`).
+ @param buf     receives the text; NULL with `len` 0 queries `needed` (ISPH_STATUS_OK,
+                nothing copied).
  @param len     size of `buf` in bytes.
  @param needed  receives the size needed including the NUL; may be NULL.
- @post On ISPH_STATUS_OK `buf` holds the text ("" when there was no error).
+ @post On ISPH_STATUS_OK with a buffer, `buf` holds the text ("" when there was no
+       error). The last error is left as it was.
  */
 enum IsphStatus isph_last_error(const struct IsphComponent *h,
                                 char *buf,
@@ -284,7 +286,8 @@ enum IsphStatus isph_probe_value(struct IsphComponent *h, size_t index, double *
 /*
  All probe values, in case order.
 
- @param buf     receives `count` values; may be NULL when the case has no probe.
+ @param buf     receives `count` values; NULL with `len` 0 queries `needed`
+                (ISPH_STATUS_OK, nothing copied).
  @param len     capacity of `buf` (values).
  @param needed  receives the probe count; may be NULL.
  @post ISPH_STATUS_BUFFER_TOO_SHORT (nothing written) when `len` < count.
@@ -345,7 +348,8 @@ enum IsphStatus isph_free_surface_count(struct IsphComponent *h, size_t *out);
  Free-surface particles: positions (m) and velocities (m/s), 3 values per particle
  (z = 0 in 2D).
 
- @param pos, vel  buffers of `len` doubles each.
+ @param pos, vel  buffers of `len` doubles each; both NULL with `len` 0 query `needed`
+                  (ISPH_STATUS_OK, nothing copied).
  @param needed    receives 3 × count; may be NULL.
  @post ISPH_STATUS_BUFFER_TOO_SHORT (nothing written) when `len` < 3 × count.
  */
@@ -358,7 +362,8 @@ enum IsphStatus isph_free_surface(struct IsphComponent *h,
 /*
  Save the full state into a caller buffer (versioned, tied to the case).
 
- @param buf     receives the bytes; may be NULL to query `needed`.
+ @param buf     receives the bytes; NULL with `len` 0 queries `needed`
+                (ISPH_STATUS_OK, nothing copied).
  @param needed  receives the size in bytes; may be NULL.
  @post ISPH_STATUS_BUFFER_TOO_SHORT (nothing written) when `len` is too small.
  */

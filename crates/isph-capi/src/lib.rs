@@ -196,7 +196,8 @@ unsafe fn c_str<'a>(p: *const c_char, what: &str) -> Result<&'a str, (IsphStatus
         .map_err(|_| (IsphStatus::InvalidUtf8, format!("`{what}` is not UTF-8")))
 }
 
-/// Copy `src` into a caller buffer of `len` elements; report `needed`.
+/// Copy `src` into a caller buffer of `len` elements; report `needed`. A NULL `buf`
+/// with `len` 0 is a size query: OK, with `needed` set and nothing copied.
 unsafe fn copy_out<T: Copy>(
     src: &[T],
     buf: *mut T,
@@ -207,7 +208,7 @@ unsafe fn copy_out<T: Copy>(
         // SAFETY: non-null out-parameter supplied by the caller.
         unsafe { *needed = src.len() };
     }
-    if src.is_empty() {
+    if src.is_empty() || (buf.is_null() && len == 0) {
         return Ok(());
     }
     if buf.is_null() {
@@ -331,10 +332,12 @@ pub unsafe extern "C" fn isph_component_free(h: *mut IsphComponent) {
 
 /// The text of the last error on this handle, NUL-terminated.
 ///
-/// @param buf     receives the text; may be NULL when `len` is 0 (to query `needed`).
+/// @param buf     receives the text; NULL with `len` 0 queries `needed` (ISPH_STATUS_OK,
+///                nothing copied).
 /// @param len     size of `buf` in bytes.
 /// @param needed  receives the size needed including the NUL; may be NULL.
-/// @post On ISPH_STATUS_OK `buf` holds the text ("" when there was no error).
+/// @post On ISPH_STATUS_OK with a buffer, `buf` holds the text ("" when there was no
+///       error). The last error is left as it was.
 #[no_mangle]
 pub unsafe extern "C" fn isph_last_error(
     h: *const IsphComponent,
@@ -353,7 +356,11 @@ pub unsafe extern "C" fn isph_last_error(
         unsafe { *needed = bytes.len() };
     }
     if buf.is_null() {
-        return IsphStatus::NullPointer;
+        return if len == 0 {
+            IsphStatus::Ok
+        } else {
+            IsphStatus::NullPointer
+        };
     }
     if len < bytes.len() {
         return IsphStatus::BufferTooShort;
@@ -503,7 +510,8 @@ pub unsafe extern "C" fn isph_probe_value(
 
 /// All probe values, in case order.
 ///
-/// @param buf     receives `count` values; may be NULL when the case has no probe.
+/// @param buf     receives `count` values; NULL with `len` 0 queries `needed`
+///                (ISPH_STATUS_OK, nothing copied).
 /// @param len     capacity of `buf` (values).
 /// @param needed  receives the probe count; may be NULL.
 /// @post ISPH_STATUS_BUFFER_TOO_SHORT (nothing written) when `len` < count.
@@ -660,7 +668,8 @@ pub unsafe extern "C" fn isph_free_surface_count(
 /// Free-surface particles: positions (m) and velocities (m/s), 3 values per particle
 /// (z = 0 in 2D).
 ///
-/// @param pos, vel  buffers of `len` doubles each.
+/// @param pos, vel  buffers of `len` doubles each; both NULL with `len` 0 query `needed`
+///                  (ISPH_STATUS_OK, nothing copied).
 /// @param needed    receives 3 × count; may be NULL.
 /// @post ISPH_STATUS_BUFFER_TOO_SHORT (nothing written) when `len` < 3 × count.
 #[no_mangle]
@@ -678,7 +687,7 @@ pub unsafe extern "C" fn isph_free_surface(
             if !needed.is_null() {
                 *needed = n;
             }
-            if n == 0 {
+            if n == 0 || (pos.is_null() && vel.is_null() && len == 0) {
                 return Ok(());
             }
             if pos.is_null() || vel.is_null() {
@@ -701,7 +710,8 @@ pub unsafe extern "C" fn isph_free_surface(
 
 /// Save the full state into a caller buffer (versioned, tied to the case).
 ///
-/// @param buf     receives the bytes; may be NULL to query `needed`.
+/// @param buf     receives the bytes; NULL with `len` 0 queries `needed`
+///                (ISPH_STATUS_OK, nothing copied).
 /// @param needed  receives the size in bytes; may be NULL.
 /// @post ISPH_STATUS_BUFFER_TOO_SHORT (nothing written) when `len` is too small.
 #[no_mangle]

@@ -21,7 +21,7 @@ fn new() -> *mut IsphComponent {
 fn last_error(h: *mut IsphComponent) -> String {
     let mut need = 0usize;
     let s = unsafe { isph_last_error(h, null_mut(), 0, &mut need) };
-    assert_eq!(s, IsphStatus::NullPointer);
+    assert_eq!(s, IsphStatus::Ok, "a size query is OK");
     let mut buf = vec![0 as std::ffi::c_char; need];
     let s = unsafe { isph_last_error(h, buf.as_mut_ptr(), buf.len(), &mut need) };
     assert_eq!(s, IsphStatus::Ok);
@@ -61,11 +61,18 @@ fn null_and_short_buffers() {
         assert_eq!(isph_time(h, null_mut()), IsphStatus::NullPointer);
         assert!(last_error(h).contains("NULL"));
         let mut need = 0usize;
+        // A size query (NULL buffer, length 0) is OK and leaves the last error alone.
         assert_eq!(
             isph_probe_values(h, null_mut(), 0, &mut need),
-            IsphStatus::NullPointer
+            IsphStatus::Ok
         );
         assert_eq!(need, 3);
+        assert!(last_error(h).contains("NULL"), "{}", last_error(h));
+        // A NULL buffer said to hold values is refused.
+        assert_eq!(
+            isph_probe_values(h, null_mut(), 3, &mut need),
+            IsphStatus::NullPointer
+        );
         let mut two = [7.0f64; 2];
         assert_eq!(
             isph_probe_values(h, two.as_mut_ptr(), 2, &mut need),
@@ -80,10 +87,8 @@ fn null_and_short_buffers() {
         );
         assert!((three[0] - 0.2).abs() < 0.02, "front {}", three[0]);
         // State buffer: query, short, right.
-        assert_eq!(
-            isph_save_state(h, null_mut(), 0, &mut need),
-            IsphStatus::NullPointer
-        );
+        assert_eq!(isph_save_state(h, null_mut(), 0, &mut need), IsphStatus::Ok);
+        assert!(need > 0);
         let mut st = vec![0u8; need - 1];
         assert_eq!(
             isph_save_state(h, st.as_mut_ptr(), st.len(), null_mut()),
@@ -114,6 +119,12 @@ fn null_and_short_buffers() {
         assert_eq!(
             isph_free_surface(h, p.as_mut_ptr(), u.as_mut_ptr(), 3 * n - 1, &mut need),
             IsphStatus::BufferTooShort
+        );
+        assert_eq!(need, 3 * n);
+        need = 0;
+        assert_eq!(
+            isph_free_surface(h, null_mut(), null_mut(), 0, &mut need),
+            IsphStatus::Ok
         );
         assert_eq!(need, 3 * n);
         assert_eq!(
