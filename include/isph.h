@@ -9,25 +9,15 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/* Library version: the crate's (0.1.0). */
+#define ISPH_VERSION_MAJOR 0
+#define ISPH_VERSION_MINOR 1
+#define ISPH_VERSION_PATCH 0
+
 /*
  ABI version: bumped on any incompatible change of this header.
  */
 #define ISPH_ABI_VERSION 1
-
-/*
- Library major version.
- */
-#define ISPH_VERSION_MAJOR 0
-
-/*
- Library minor version.
- */
-#define ISPH_VERSION_MINOR 1
-
-/*
- Library patch version.
- */
-#define ISPH_VERSION_PATCH 0
 
 /*
  Result of every call. A value, once assigned, keeps its meaning forever; new

@@ -16,12 +16,32 @@ use std::path::Path;
 
 /// ABI version: bumped on any incompatible change of this header.
 pub const ISPH_ABI_VERSION: u32 = 1;
-/// Library major version.
-pub const ISPH_VERSION_MAJOR: u32 = 0;
-/// Library minor version.
-pub const ISPH_VERSION_MINOR: u32 = 1;
-/// Library patch version.
-pub const ISPH_VERSION_PATCH: u32 = 0;
+/// Library major version: the crate's (build.rs writes the header's macro from the same
+/// `CARGO_PKG_VERSION_*`, so the two cannot drift).
+/// cbindgen:ignore
+pub const ISPH_VERSION_MAJOR: u32 = parse_version(env!("CARGO_PKG_VERSION_MAJOR"));
+/// Library minor version (see [`ISPH_VERSION_MAJOR`]).
+/// cbindgen:ignore
+pub const ISPH_VERSION_MINOR: u32 = parse_version(env!("CARGO_PKG_VERSION_MINOR"));
+/// Library patch version (see [`ISPH_VERSION_MAJOR`]).
+/// cbindgen:ignore
+pub const ISPH_VERSION_PATCH: u32 = parse_version(env!("CARGO_PKG_VERSION_PATCH"));
+
+/// A version component's decimal digits, at compile time.
+const fn parse_version(s: &str) -> u32 {
+    let b = s.as_bytes();
+    let mut v = 0u32;
+    let mut i = 0;
+    while i < b.len() {
+        assert!(
+            b[i].is_ascii_digit(),
+            "a version component is decimal digits"
+        );
+        v = v * 10 + (b[i] - b'0') as u32;
+        i += 1;
+    }
+    v
+}
 
 /// Result of every call. A value, once assigned, keeps its meaning forever; new
 /// values are only appended.

@@ -272,4 +272,14 @@ fn versions() {
         (ISPH_VERSION_MAJOR, ISPH_VERSION_MINOR, ISPH_VERSION_PATCH)
     );
     unsafe { isph_version(null_mut(), null_mut(), null_mut()) };
+    // The crate's version, and the committed header's macros say the same.
+    assert_eq!(format!("{a}.{b}.{c}"), env!("CARGO_PKG_VERSION"));
+    let header = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../include/isph.h"),
+    )
+    .unwrap();
+    for (name, v) in [("MAJOR", a), ("MINOR", b), ("PATCH", c)] {
+        let line = format!("#define ISPH_VERSION_{name} {v}\n");
+        assert!(header.contains(&line), "include/isph.h lacks {line}");
+    }
 }
