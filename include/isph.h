@@ -49,8 +49,9 @@ typedef enum IsphStatus {
    */
   ISPH_STATUS_CASE_ERROR = 5,
   /*
-   The solver failed (CG not converged, non-finite state, particle left the
-   domain); `isph_do_step` rolled back to its start time.
+   The solver failed (a non-finite state, a wall particle outside the domain, all
+   the fluid lost); `isph_do_step` rolled back to its start time. A CG that did
+   not converge is `ISPH_STATUS_CG_NOT_CONVERGED`.
    */
   ISPH_STATUS_SOLVER_ERROR = 6,
   /*
@@ -78,6 +79,12 @@ typedef enum IsphStatus {
    A string argument is not valid UTF-8.
    */
   ISPH_STATUS_INVALID_UTF8 = 12,
+  /*
+   The pressure solve's CG reached its iteration cap (`ppe.max_iterations`)
+   without converging; `isph_do_step` rolled back to its start time. Retryable:
+   a smaller communication step (the FMU's Discard) usually converges.
+   */
+  ISPH_STATUS_CG_NOT_CONVERGED = 13,
 } IsphStatus;
 
 /*

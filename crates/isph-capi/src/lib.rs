@@ -60,8 +60,9 @@ pub enum IsphStatus {
     UnknownName = 4,
     /// The case could not be read, parsed or validated.
     CaseError = 5,
-    /// The solver failed (CG not converged, non-finite state, particle left the
-    /// domain); `isph_do_step` rolled back to its start time.
+    /// The solver failed (a non-finite state, a wall particle outside the domain, all
+    /// the fluid lost); `isph_do_step` rolled back to its start time. A CG that did
+    /// not converge is `ISPH_STATUS_CG_NOT_CONVERGED`.
     SolverError = 6,
     /// The call is not allowed now (before initialize, after terminate, or on a
     /// handle whose creation failed).
@@ -76,6 +77,10 @@ pub enum IsphStatus {
     NotMovable = 11,
     /// A string argument is not valid UTF-8.
     InvalidUtf8 = 12,
+    /// The pressure solve's CG reached its iteration cap (`ppe.max_iterations`)
+    /// without converging; `isph_do_step` rolled back to its start time. Retryable:
+    /// a smaller communication step (the FMU's Discard) usually converges.
+    CgNotConverged = 13,
 }
 
 /// Opaque component handle. Create with `isph_component_new_from_file` or
@@ -132,6 +137,9 @@ pub struct IsphRigidMotion {
 fn status_of(e: &ComponentError) -> IsphStatus {
     match e {
         ComponentError::Case(_) => IsphStatus::CaseError,
+        ComponentError::Solver(isph_core::SolverError::CgNotConverged { .. }) => {
+            IsphStatus::CgNotConverged
+        }
         ComponentError::Solver(_) => IsphStatus::SolverError,
         ComponentError::Lifecycle { .. } => IsphStatus::LifecycleError,
         ComponentError::InvalidArgument(_) => IsphStatus::InvalidArgument,

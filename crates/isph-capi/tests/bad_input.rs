@@ -283,3 +283,36 @@ fn versions() {
         assert!(header.contains(&line), "include/isph.h lacks {line}");
     }
 }
+
+/// A CG that reaches its iteration cap is its own status (retryable with a smaller
+/// step), not the generic solver error, and the step rolls back.
+#[test]
+fn a_cg_that_does_not_converge_has_its_own_status() {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cases/dam_break_2d.toml");
+    let text = std::fs::read_to_string(p)
+        .unwrap()
+        .replace("[ppe]\n", "[ppe]\nmax_iterations = 1\n")
+        .replace("d0 = 0.01", "d0 = 0.04");
+    let text = CString::new(text).unwrap();
+    let mut h = null_mut();
+    unsafe {
+        assert_eq!(
+            isph_component_new_from_toml(text.as_ptr(), &mut h),
+            IsphStatus::Ok
+        );
+        assert_eq!(isph_initialize(h), IsphStatus::Ok);
+        assert_eq!(
+            isph_do_step(h, 0.0, 0.01, null_mut()),
+            IsphStatus::CgNotConverged
+        );
+        assert!(
+            last_error(h).contains("did not converge"),
+            "{}",
+            last_error(h)
+        );
+        let mut t = 1.0;
+        assert_eq!(isph_time(h, &mut t), IsphStatus::Ok);
+        assert_eq!(t, 0.0, "the step rolled back");
+        isph_component_free(h);
+    }
+}

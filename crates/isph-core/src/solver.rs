@@ -1131,7 +1131,7 @@ impl<const D: usize> Solver<D> {
         };
         let tol_alpha = tol_for(&sc.rhs_alpha).max(self.params.cg.alpha_tolerance);
         let tol_div = tol_for(&sc.rhs);
-        let cg_failed = |r: &pcg::PcgResult| SolverError::CgNotConverged {
+        let cg_failed = |r: &pcg::PcgResult, tolerance: f64| SolverError::CgNotConverged {
             step,
             time,
             iterations: r.iterations,
@@ -1159,7 +1159,7 @@ impl<const D: usize> Solver<D> {
                 amg.as_deref_mut(),
             );
             if !ra.converged {
-                return Err(cg_failed(&ra));
+                return Err(cg_failed(&ra, tol_alpha));
             }
             alpha_iterations = ra.iterations;
         }
@@ -1188,7 +1188,7 @@ impl<const D: usize> Solver<D> {
             res.iterations += alpha_iterations;
         }
         if !res.converged {
-            return Err(cg_failed(&res));
+            return Err(cg_failed(&res, tol_div));
         }
         if let Some(i) = sc.x.iter().position(|v| !v.is_finite()) {
             return Err(SolverError::NonFinite {
