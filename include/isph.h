@@ -256,14 +256,14 @@ enum IsphStatus isph_terminate(struct IsphComponent *h);
 
  @pre `out` not NULL.
  */
-enum IsphStatus isph_time(struct IsphComponent *h, double *out);
+enum IsphStatus isph_time(const struct IsphComponent *h, double *out);
 
 /*
  Number of probes.
 
  @pre `out` not NULL.
  */
-enum IsphStatus isph_probe_count(struct IsphComponent *h, size_t *out);
+enum IsphStatus isph_probe_count(const struct IsphComponent *h, size_t *out);
 
 /*
  Index of a probe by name.
@@ -271,14 +271,14 @@ enum IsphStatus isph_probe_count(struct IsphComponent *h, size_t *out);
  @pre `name` NUL-terminated, `out` not NULL.
  @post ISPH_STATUS_UNKNOWN_NAME when there is no such probe.
  */
-enum IsphStatus isph_probe_index(struct IsphComponent *h, const char *name, size_t *out);
+enum IsphStatus isph_probe_index(const struct IsphComponent *h, const char *name, size_t *out);
 
 /*
  Value of probe `index` after the last step (SI units).
 
  @pre `index` < probe count, `out` not NULL.
  */
-enum IsphStatus isph_probe_value(struct IsphComponent *h, size_t index, double *out);
+enum IsphStatus isph_probe_value(const struct IsphComponent *h, size_t index, double *out);
 
 /*
  All probe values, in case order.
@@ -289,28 +289,33 @@ enum IsphStatus isph_probe_value(struct IsphComponent *h, size_t index, double *
  @param needed  receives the probe count; may be NULL.
  @post ISPH_STATUS_BUFFER_TOO_SHORT (nothing written) when `len` < count.
  */
-enum IsphStatus isph_probe_values(struct IsphComponent *h, double *buf, size_t len, size_t *needed);
+enum IsphStatus isph_probe_values(const struct IsphComponent *h,
+                                  double *buf,
+                                  size_t len,
+                                  size_t *needed);
 
 /*
  Number of solid bodies (tank walls, obstacles).
 
  @pre `out` not NULL.
  */
-enum IsphStatus isph_body_count(struct IsphComponent *h, size_t *out);
+enum IsphStatus isph_body_count(const struct IsphComponent *h, size_t *out);
 
 /*
  Index of a body by name (e.g. "tank.right" with `split_walls`).
 
  @pre `name` NUL-terminated, `out` not NULL.
  */
-enum IsphStatus isph_body_index(struct IsphComponent *h, const char *name, size_t *out);
+enum IsphStatus isph_body_index(const struct IsphComponent *h, const char *name, size_t *out);
 
 /*
  Load on body `index` in the last sub-step.
 
  @pre `index` < body count, `out` not NULL.
  */
-enum IsphStatus isph_body_load(struct IsphComponent *h, size_t index, struct IsphBodyLoad *out);
+enum IsphStatus isph_body_load(const struct IsphComponent *h,
+                               size_t index,
+                               struct IsphBodyLoad *out);
 
 /*
  Load on body `index` averaged over the last `isph_do_step` (its impulse divided by
@@ -320,7 +325,7 @@ enum IsphStatus isph_body_load(struct IsphComponent *h, size_t index, struct Isp
 
  @pre `index` < body count, `out` not NULL.
  */
-enum IsphStatus isph_body_mean_load(struct IsphComponent *h,
+enum IsphStatus isph_body_mean_load(const struct IsphComponent *h,
                                     size_t index,
                                     struct IsphBodyLoad *out);
 
@@ -339,7 +344,7 @@ enum IsphStatus isph_set_body_motion(struct IsphComponent *h,
 
  @pre `out` not NULL.
  */
-enum IsphStatus isph_free_surface_count(struct IsphComponent *h, size_t *out);
+enum IsphStatus isph_free_surface_count(const struct IsphComponent *h, size_t *out);
 
 /*
  Free-surface particles: positions (m) and velocities (m/s), 3 values per particle
@@ -350,7 +355,7 @@ enum IsphStatus isph_free_surface_count(struct IsphComponent *h, size_t *out);
  @param needed    receives 3 × count; may be NULL.
  @post ISPH_STATUS_BUFFER_TOO_SHORT (nothing written) when `len` < 3 × count.
  */
-enum IsphStatus isph_free_surface(struct IsphComponent *h,
+enum IsphStatus isph_free_surface(const struct IsphComponent *h,
                                   double *pos,
                                   double *vel,
                                   size_t len,
@@ -364,7 +369,10 @@ enum IsphStatus isph_free_surface(struct IsphComponent *h,
  @param needed  receives the size in bytes; may be NULL.
  @post ISPH_STATUS_BUFFER_TOO_SHORT (nothing written) when `len` is too small.
  */
-enum IsphStatus isph_save_state(struct IsphComponent *h, uint8_t *buf, size_t len, size_t *needed);
+enum IsphStatus isph_save_state(const struct IsphComponent *h,
+                                uint8_t *buf,
+                                size_t len,
+                                size_t *needed);
 
 /*
  Restore a state saved by `isph_save_state` (same case, same format version).

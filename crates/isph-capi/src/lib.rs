@@ -87,7 +87,9 @@ pub enum IsphStatus {
 /// `isph_component_new_from_toml`, release with `isph_component_free`.
 pub struct IsphComponent {
     inner: Option<Component>,
-    last_error: CString,
+    /// The last error's text; in a cell so that read-only calls, which take a const
+    /// handle, can record theirs.
+    last_error: std::cell::RefCell<CString>,
 }
 
 /// What one `isph_do_step` did.
@@ -150,8 +152,8 @@ fn status_of(e: &ComponentError) -> IsphStatus {
     }
 }
 
-fn set_error(h: &mut IsphComponent, msg: String) {
-    h.last_error = CString::new(msg.replace('\0', " ")).unwrap_or_default();
+fn set_error(h: &IsphComponent, msg: String) {
+    *h.last_error.borrow_mut() = CString::new(msg.replace('\0', " ")).unwrap_or_default();
 }
 
 fn panic_text(p: Box<dyn std::any::Any + Send>) -> String {
@@ -177,6 +179,38 @@ unsafe fn with_component(
     // (documented precondition); one thread uses it at a time.
     let h = unsafe { &mut *h };
     let r = catch_unwind(AssertUnwindSafe(|| match h.inner.as_mut() {
+        Some(c) => f(c),
+        None => Err((
+            IsphStatus::LifecycleError,
+            "the component was not created (see the creation error)".into(),
+        )),
+    }));
+    match r {
+        Ok(Ok(())) => IsphStatus::Ok,
+        Ok(Err((s, msg))) => {
+            set_error(h, msg);
+            s
+        }
+        Err(p) => {
+            set_error(h, panic_text(p));
+            IsphStatus::Panic
+        }
+    }
+}
+
+/// [`with_component`] for the read-only calls: a const handle, `f` sees the component
+/// shared; the error text goes to the handle's cell.
+unsafe fn read_component(
+    h: *const IsphComponent,
+    f: impl FnOnce(&Component) -> Result<(), (IsphStatus, String)>,
+) -> IsphStatus {
+    if h.is_null() {
+        return IsphStatus::NullPointer;
+    }
+    // SAFETY: a non-null handle comes from isph_component_new_* and is not yet freed
+    // (documented precondition); one thread uses it at a time; read only.
+    let h = unsafe { &*h };
+    let r = catch_unwind(AssertUnwindSafe(|| match h.inner.as_ref() {
         Some(c) => f(c),
         None => Err((
             IsphStatus::LifecycleError,
@@ -294,7 +328,7 @@ unsafe fn new_with(
     };
     let mut h = Box::new(IsphComponent {
         inner,
-        last_error: CString::default(),
+        last_error: std::cell::RefCell::new(CString::default()),
     });
     set_error(&mut h, msg);
     // SAFETY: out is non-null (checked above).
@@ -378,7 +412,8 @@ pub unsafe extern "C" fn isph_last_error(
     }
     // SAFETY: valid handle by precondition; read only.
     let h = unsafe { &*h };
-    let bytes = h.last_error.as_bytes_with_nul();
+    let msg = h.last_error.borrow();
+    let bytes = msg.as_bytes_with_nul();
     if !needed.is_null() {
         // SAFETY: non-null out-parameter.
         unsafe { *needed = bytes.len() };
@@ -472,23 +507,38 @@ unsafe fn with_live(
     }
 }
 
+/// [`read_component`] for the read-only calls that need a component not yet terminated.
+unsafe fn read_live(
+    h: *const IsphComponent,
+    call: &'static str,
+    f: impl FnOnce(&Component) -> Result<(), (IsphStatus, String)>,
+) -> IsphStatus {
+    // SAFETY: forwarded preconditions; the handle is checked inside.
+    unsafe {
+        read_component(h, |c| {
+            alive(c, call)?;
+            f(c)
+        })
+    }
+}
+
 /// The current simulated time (s).
 ///
 /// @pre `out` not NULL.
 #[no_mangle]
-pub unsafe extern "C" fn isph_time(h: *mut IsphComponent, out: *mut f64) -> IsphStatus {
+pub unsafe extern "C" fn isph_time(h: *const IsphComponent, out: *mut f64) -> IsphStatus {
     // SAFETY: handle checked inside; out checked for NULL.
-    unsafe { with_live(h, "isph_time", |c| put(out, c.time())) }
+    unsafe { read_live(h, "isph_time", |c| put(out, c.time())) }
 }
 
 /// Number of probes.
 ///
 /// @pre `out` not NULL.
 #[no_mangle]
-pub unsafe extern "C" fn isph_probe_count(h: *mut IsphComponent, out: *mut usize) -> IsphStatus {
+pub unsafe extern "C" fn isph_probe_count(h: *const IsphComponent, out: *mut usize) -> IsphStatus {
     // SAFETY: handle checked inside; out checked for NULL.
     unsafe {
-        with_live(h, "isph_probe_count", |c| {
+        read_live(h, "isph_probe_count", |c| {
             put(out, c.metadata().probes.len())
         })
     }
@@ -500,13 +550,13 @@ pub unsafe extern "C" fn isph_probe_count(h: *mut IsphComponent, out: *mut usize
 /// @post ISPH_STATUS_UNKNOWN_NAME when there is no such probe.
 #[no_mangle]
 pub unsafe extern "C" fn isph_probe_index(
-    h: *mut IsphComponent,
+    h: *const IsphComponent,
     name: *const c_char,
     out: *mut usize,
 ) -> IsphStatus {
     // SAFETY: handle checked inside; pointers checked for NULL.
     unsafe {
-        with_live(h, "isph_probe_index", |c| {
+        read_live(h, "isph_probe_index", |c| {
             let n = c_str(name, "name")?;
             put(out, c.probe_index(n).map_err(err)?)
         })
@@ -518,13 +568,13 @@ pub unsafe extern "C" fn isph_probe_index(
 /// @pre `index` < probe count, `out` not NULL.
 #[no_mangle]
 pub unsafe extern "C" fn isph_probe_value(
-    h: *mut IsphComponent,
+    h: *const IsphComponent,
     index: usize,
     out: *mut f64,
 ) -> IsphStatus {
     // SAFETY: handle checked inside; out checked for NULL.
     unsafe {
-        with_live(h, "isph_probe_value", |c| {
+        read_live(h, "isph_probe_value", |c| {
             let v = c.outputs().probes.get(index).copied().ok_or_else(|| {
                 (
                     IsphStatus::UnknownName,
@@ -545,14 +595,14 @@ pub unsafe extern "C" fn isph_probe_value(
 /// @post ISPH_STATUS_BUFFER_TOO_SHORT (nothing written) when `len` < count.
 #[no_mangle]
 pub unsafe extern "C" fn isph_probe_values(
-    h: *mut IsphComponent,
+    h: *const IsphComponent,
     buf: *mut f64,
     len: usize,
     needed: *mut usize,
 ) -> IsphStatus {
     // SAFETY: handle checked inside; buffer checked by copy_out.
     unsafe {
-        with_live(h, "isph_probe_values", |c| {
+        read_live(h, "isph_probe_values", |c| {
             copy_out(&c.outputs().probes, buf, len, needed)
         })
     }
@@ -562,10 +612,10 @@ pub unsafe extern "C" fn isph_probe_values(
 ///
 /// @pre `out` not NULL.
 #[no_mangle]
-pub unsafe extern "C" fn isph_body_count(h: *mut IsphComponent, out: *mut usize) -> IsphStatus {
+pub unsafe extern "C" fn isph_body_count(h: *const IsphComponent, out: *mut usize) -> IsphStatus {
     // SAFETY: handle checked inside; out checked for NULL.
     unsafe {
-        with_live(h, "isph_body_count", |c| {
+        read_live(h, "isph_body_count", |c| {
             put(out, c.metadata().bodies.len())
         })
     }
@@ -576,13 +626,13 @@ pub unsafe extern "C" fn isph_body_count(h: *mut IsphComponent, out: *mut usize)
 /// @pre `name` NUL-terminated, `out` not NULL.
 #[no_mangle]
 pub unsafe extern "C" fn isph_body_index(
-    h: *mut IsphComponent,
+    h: *const IsphComponent,
     name: *const c_char,
     out: *mut usize,
 ) -> IsphStatus {
     // SAFETY: handle checked inside; pointers checked for NULL.
     unsafe {
-        with_live(h, "isph_body_index", |c| {
+        read_live(h, "isph_body_index", |c| {
             let n = c_str(name, "name")?;
             put(out, c.body_index(n).map_err(err)?)
         })
@@ -594,7 +644,7 @@ pub unsafe extern "C" fn isph_body_index(
 /// # Safety
 /// `h` is NULL or a handle of this library; `out` is NULL or writable.
 unsafe fn body_load_into(
-    h: *mut IsphComponent,
+    h: *const IsphComponent,
     index: usize,
     out: *mut IsphBodyLoad,
     call: &'static str,
@@ -602,7 +652,7 @@ unsafe fn body_load_into(
 ) -> IsphStatus {
     // SAFETY: handle checked inside; out checked for NULL.
     unsafe {
-        with_live(h, call, |c| {
+        read_live(h, call, |c| {
             let l = pick(c.outputs())
                 .get(index)
                 .ok_or_else(|| (IsphStatus::UnknownName, format!("no body #{index}")))?;
@@ -622,7 +672,7 @@ unsafe fn body_load_into(
 /// @pre `index` < body count, `out` not NULL.
 #[no_mangle]
 pub unsafe extern "C" fn isph_body_load(
-    h: *mut IsphComponent,
+    h: *const IsphComponent,
     index: usize,
     out: *mut IsphBodyLoad,
 ) -> IsphStatus {
@@ -638,7 +688,7 @@ pub unsafe extern "C" fn isph_body_load(
 /// @pre `index` < body count, `out` not NULL.
 #[no_mangle]
 pub unsafe extern "C" fn isph_body_mean_load(
-    h: *mut IsphComponent,
+    h: *const IsphComponent,
     index: usize,
     out: *mut IsphBodyLoad,
 ) -> IsphStatus {
@@ -682,12 +732,12 @@ pub unsafe extern "C" fn isph_set_body_motion(
 /// @pre `out` not NULL.
 #[no_mangle]
 pub unsafe extern "C" fn isph_free_surface_count(
-    h: *mut IsphComponent,
+    h: *const IsphComponent,
     out: *mut usize,
 ) -> IsphStatus {
     // SAFETY: handle checked inside; out checked for NULL.
     unsafe {
-        with_live(h, "isph_free_surface_count", |c| {
+        read_live(h, "isph_free_surface_count", |c| {
             put(out, c.free_surface_count())
         })
     }
@@ -702,7 +752,7 @@ pub unsafe extern "C" fn isph_free_surface_count(
 /// @post ISPH_STATUS_BUFFER_TOO_SHORT (nothing written) when `len` < 3 × count.
 #[no_mangle]
 pub unsafe extern "C" fn isph_free_surface(
-    h: *mut IsphComponent,
+    h: *const IsphComponent,
     pos: *mut f64,
     vel: *mut f64,
     len: usize,
@@ -710,7 +760,7 @@ pub unsafe extern "C" fn isph_free_surface(
 ) -> IsphStatus {
     // SAFETY: handle checked inside; buffers checked before use.
     unsafe {
-        with_live(h, "isph_free_surface", |c| {
+        read_live(h, "isph_free_surface", |c| {
             let n = 3 * c.free_surface_count();
             if !needed.is_null() {
                 *needed = n;
@@ -744,14 +794,14 @@ pub unsafe extern "C" fn isph_free_surface(
 /// @post ISPH_STATUS_BUFFER_TOO_SHORT (nothing written) when `len` is too small.
 #[no_mangle]
 pub unsafe extern "C" fn isph_save_state(
-    h: *mut IsphComponent,
+    h: *const IsphComponent,
     buf: *mut u8,
     len: usize,
     needed: *mut usize,
 ) -> IsphStatus {
     // SAFETY: handle checked inside; buffer checked by copy_out.
     unsafe {
-        with_component(h, |c| {
+        read_component(h, |c| {
             let s = c.save_state().map_err(err)?;
             copy_out(&s, buf, len, needed)
         })

@@ -310,9 +310,13 @@ fn a_cg_that_does_not_converge_has_its_own_status() {
             "{}",
             last_error(h)
         );
+        // The read calls take a const handle, and still record their errors.
+        let r: *const IsphComponent = h;
         let mut t = 1.0;
-        assert_eq!(isph_time(h, &mut t), IsphStatus::Ok);
+        assert_eq!(isph_time(r, &mut t), IsphStatus::Ok);
         assert_eq!(t, 0.0, "the step rolled back");
+        assert_eq!(isph_time(r, null_mut()), IsphStatus::NullPointer);
+        assert!(last_error(h).contains("NULL"), "{}", last_error(h));
         isph_component_free(h);
     }
 }
