@@ -326,11 +326,11 @@ unsafe fn new_with(
         Ok(Err((s, m))) => (None, s, m),
         Err(p) => (None, IsphStatus::Panic, panic_text(p)),
     };
-    let mut h = Box::new(IsphComponent {
+    let h = Box::new(IsphComponent {
         inner,
         last_error: std::cell::RefCell::new(CString::default()),
     });
-    set_error(&mut h, msg);
+    set_error(&h, msg);
     // SAFETY: out is non-null (checked above).
     unsafe { *out = Box::into_raw(h) };
     status
