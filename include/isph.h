@@ -238,7 +238,8 @@ enum IsphStatus isph_initialize(struct IsphComponent *h);
  @param report  receives the step report; may be NULL.
  @pre Initialized, not terminated; `t` equals the current time; `step` > 0, finite.
  @post On ISPH_STATUS_OK the outputs are those of `t + step`. On
-       ISPH_STATUS_SOLVER_ERROR the component is back at `t`.
+       ISPH_STATUS_CG_NOT_CONVERGED and ISPH_STATUS_SOLVER_ERROR the component is
+       back at `t`.
  */
 enum IsphStatus isph_do_step(struct IsphComponent *h,
                              double t,

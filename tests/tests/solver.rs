@@ -230,7 +230,7 @@ fn divergence_error_stops_the_cg_early() {
         .zip(&b)
         .map(|(p, q)| (p.1 - q.1).norm())
         .fold(0.0f64, f64::max);
-    eprintln!("30 steps at d0 = 0.02: CG iterations {exact} (relative 1e-9) vs {loose} (1e-4 1/s); largest position difference {dx:.2e} m");
+    eprintln!("30 steps at d0 = 0.02: CG iterations {exact} (relative tolerances alone) vs {loose} (1e-4 1/s); largest position difference {dx:.2e} m");
     assert!(loose < exact, "{loose} vs {exact} iterations");
     assert!(dx < 0.05 * 0.02, "positions differ by {dx} m");
 }

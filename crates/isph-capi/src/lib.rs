@@ -447,7 +447,8 @@ pub unsafe extern "C" fn isph_initialize(h: *mut IsphComponent) -> IsphStatus {
 /// @param report  receives the step report; may be NULL.
 /// @pre Initialized, not terminated; `t` equals the current time; `step` > 0, finite.
 /// @post On ISPH_STATUS_OK the outputs are those of `t + step`. On
-///       ISPH_STATUS_SOLVER_ERROR the component is back at `t`.
+///       ISPH_STATUS_CG_NOT_CONVERGED and ISPH_STATUS_SOLVER_ERROR the component is
+///       back at `t`.
 #[no_mangle]
 pub unsafe extern "C" fn isph_do_step(
     h: *mut IsphComponent,

@@ -100,17 +100,20 @@ fn compare<const D: usize>(
     let fast_alpha = format!("ppe.alpha={}", alpha * 1.5625);
     let fast_dt = format!("time.dt={}", dt * 1.25);
     let (l_base, l_amg, l_tol, l_fast) = (
-        format!("baseline: Jacobi-PCG, dt {dt:e}"),
-        format!("AMG-PCG, dt {dt:e}"),
+        format!("baseline: Jacobi-PCG to 1e-9, dt {dt:e}"),
+        format!("AMG-PCG to 1e-9, dt {dt:e}"),
         format!("AMG-PCG to 1e-6, dt {dt:e}"),
         format!("AMG-PCG to 1e-6, dt {:e}", dt * 1.25),
     );
     let amg = "ppe.preconditioner=\"amg\"";
     let tol = "ppe.tolerance=1e-6";
+    // The baseline and the AMG run keep the tolerance these figures started from (the
+    // shipped default is now 1e-6), so that the third run still measures that lever.
+    let tight = "ppe.tolerance=1e-9";
     let jacobi = "ppe.preconditioner=\"jacobi\"";
     let configs: [(&str, Vec<&str>); 4] = [
-        (&l_base, vec![jacobi]),
-        (&l_amg, vec![amg]),
+        (&l_base, vec![jacobi, tight]),
+        (&l_amg, vec![amg, tight]),
         (&l_tol, vec![amg, tol]),
         (&l_fast, vec![amg, tol, &fast_dt, &fast_alpha]),
     ];

@@ -33,9 +33,10 @@ pub fn check<const D: usize>(case: &LoadedCase) -> Result<()> {
         (case.time.end / case.dt()).ceil()
     );
     println!(
-        "ppe             alpha {}, tolerance {:.1e}, reference density {:.3} kg/m^3",
+        "ppe             alpha {}, tolerance {:.1e} (alpha part {:.1e}), reference density {:.3} kg/m^3",
         case.ppe.alpha,
         case.tolerance(),
+        case.ppe.alpha_tolerance,
         solver.reference_density()
     );
     println!("projection      {}", projection(&setup.params));
