@@ -180,22 +180,9 @@ unsafe fn with_component(
     let h = unsafe { &mut *h };
     let r = catch_unwind(AssertUnwindSafe(|| match h.inner.as_mut() {
         Some(c) => f(c),
-        None => Err((
-            IsphStatus::LifecycleError,
-            "the component was not created (see the creation error)".into(),
-        )),
+        None => Err(not_created()),
     }));
-    match r {
-        Ok(Ok(())) => IsphStatus::Ok,
-        Ok(Err((s, msg))) => {
-            set_error(h, msg);
-            s
-        }
-        Err(p) => {
-            set_error(h, panic_text(p));
-            IsphStatus::Panic
-        }
-    }
+    settle(h, r)
 }
 
 /// [`with_component`] for the read-only calls: a const handle, `f` sees the component
@@ -212,11 +199,25 @@ unsafe fn read_component(
     let h = unsafe { &*h };
     let r = catch_unwind(AssertUnwindSafe(|| match h.inner.as_ref() {
         Some(c) => f(c),
-        None => Err((
-            IsphStatus::LifecycleError,
-            "the component was not created (see the creation error)".into(),
-        )),
+        None => Err(not_created()),
     }));
+    settle(h, r)
+}
+
+/// The error of a call on a handle whose creation failed.
+fn not_created() -> (IsphStatus, String) {
+    (
+        IsphStatus::LifecycleError,
+        "the component was not created (see the creation error)".into(),
+    )
+}
+
+/// A call's status from its outcome, recording the error text (or the panic's) in the
+/// handle.
+fn settle(
+    h: &IsphComponent,
+    r: std::thread::Result<Result<(), (IsphStatus, String)>>,
+) -> IsphStatus {
     match r {
         Ok(Ok(())) => IsphStatus::Ok,
         Ok(Err((s, msg))) => {
