@@ -13,6 +13,10 @@ use std::f64::consts::PI;
 pub struct QuinticSpline {
     h: f64,
     alpha_d: f64,
+    /// 1/h (1/m): the kernel is evaluated with products, not quotients.
+    inv_h: f64,
+    /// α_d/h, the factor of dW/dr.
+    alpha_d_over_h: f64,
 }
 
 impl QuinticSpline {
@@ -28,7 +32,12 @@ impl QuinticSpline {
             3 => 1.0 / (120.0 * PI * h * h * h),
             _ => panic!("quintic spline defined for 1, 2 or 3 dimensions, not {dim}"),
         };
-        Self { h, alpha_d }
+        Self {
+            h,
+            alpha_d,
+            inv_h: 1.0 / h,
+            alpha_d_over_h: alpha_d / h,
+        }
     }
 
     /// Smoothing length `h` (m).
@@ -42,39 +51,37 @@ impl QuinticSpline {
     }
 
     /// Kernel value `W(r)` (1/m^D).
+    ///
+    /// Branch-free: each term `(k − q)⁵` enters as `max(k − q, 0)⁵`, which is the
+    /// piecewise form above bit for bit (a vanishing term adds an exact zero), without
+    /// the mispredicted branches of a piecewise evaluation over random pair distances.
     #[inline]
     pub fn w(&self, r: f64) -> f64 {
-        let q = r / self.h;
-        if q >= 3.0 {
-            return 0.0;
-        }
-        let t3 = (3.0 - q).powi(5);
-        let v = if q < 1.0 {
-            t3 - 6.0 * (2.0 - q).powi(5) + 15.0 * (1.0 - q).powi(5)
-        } else if q < 2.0 {
-            t3 - 6.0 * (2.0 - q).powi(5)
-        } else {
-            t3
-        };
-        self.alpha_d * v
+        let q = r * self.inv_h;
+        let (a3, a2, a1) = ((3.0 - q).max(0.0), (2.0 - q).max(0.0), (1.0 - q).max(0.0));
+        self.alpha_d * (a3.powi(5) - 6.0 * a2.powi(5) + 15.0 * a1.powi(5))
     }
 
-    /// Radial derivative `dW/dr` (1/m^(D+1)); non-positive everywhere.
+    /// Radial derivative `dW/dr` (1/m^(D+1)); non-positive everywhere. Branch-free as
+    /// [`Self::w`].
     #[inline]
     pub fn dw_dr(&self, r: f64) -> f64 {
-        let q = r / self.h;
-        if q >= 3.0 {
-            return 0.0;
-        }
-        let t3 = -5.0 * (3.0 - q).powi(4);
-        let v = if q < 1.0 {
-            t3 + 30.0 * (2.0 - q).powi(4) - 75.0 * (1.0 - q).powi(4)
-        } else if q < 2.0 {
-            t3 + 30.0 * (2.0 - q).powi(4)
-        } else {
-            t3
-        };
-        self.alpha_d / self.h * v
+        let q = r * self.inv_h;
+        let (a3, a2, a1) = ((3.0 - q).max(0.0), (2.0 - q).max(0.0), (1.0 - q).max(0.0));
+        self.alpha_d_over_h * (-5.0 * a3.powi(4) + 30.0 * a2.powi(4) - 75.0 * a1.powi(4))
+    }
+
+    /// `W(r)` and the gradient factor `F(r)` of [`Self::grad_factor`] together (F = 0
+    /// at r = 0): one `q`, the powers shared and one quotient (1/r), as the neighbour
+    /// search stores both for every pair.
+    #[inline]
+    pub fn w_and_grad_factor(&self, r: f64) -> (f64, f64) {
+        let q = r * self.inv_h;
+        let (a3, a2, a1) = ((3.0 - q).max(0.0), (2.0 - q).max(0.0), (1.0 - q).max(0.0));
+        let (b3, b2, b1) = (a3 * a3 * a3 * a3, a2 * a2 * a2 * a2, a1 * a1 * a1 * a1);
+        let w = self.alpha_d * (b3 * a3 - 6.0 * (b2 * a2) + 15.0 * (b1 * a1));
+        let dw = self.alpha_d_over_h * (-5.0 * b3 + 30.0 * b2 - 75.0 * b1);
+        (w, if r > 0.0 { dw / r } else { 0.0 })
     }
 
     /// Gradient factor `F(r) = (dW/dr)/r`, so that `∇_i W_ij = F(r_ij) (x_i − x_j)`.
@@ -134,6 +141,20 @@ mod tests {
             assert!(a <= 0.0);
         }
         assert_eq!(k.w(k.support()), 0.0);
+        for i in 1..300 {
+            let r = i as f64 * 0.0001;
+            let (w, f) = k.w_and_grad_factor(r);
+            assert!(
+                (w - k.w(r)).abs() <= 1e-12 * k.w(0.0),
+                "r={r}: W {w} vs {}",
+                k.w(r)
+            );
+            let g = k.grad_factor(r);
+            assert!(
+                (f - g).abs() <= 1e-12 * g.abs().max(1.0),
+                "r={r}: F {f} vs {g}"
+            );
+        }
         assert_eq!(k.dw_dr(k.support() * 1.01), 0.0);
     }
 }

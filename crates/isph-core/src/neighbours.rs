@@ -138,6 +138,7 @@ impl NeighbourList {
     ) {
         let n = pos.len();
         let r2max = kernel.support() * kernel.support();
+        let t0 = std::time::Instant::now();
         // Pass 1: counts.
         self.count.resize(n, 0);
         self.count.par_iter_mut().enumerate().for_each(|(i, cnt)| {
@@ -152,6 +153,7 @@ impl NeighbourList {
             });
             *cnt = c;
         });
+        let t1 = std::time::Instant::now();
         // Prefix sum.
         self.start.resize(n + 1, 0);
         self.start[0] = 0;
@@ -172,6 +174,13 @@ impl NeighbourList {
             start: &self.start,
         };
         fill_rec(0, n, 0, &ctx, &mut self.j, &mut self.grad, &mut self.w);
+        if std::env::var_os("ISPH_DEBUG_NL").is_some() {
+            eprintln!(
+                "NB {} {}",
+                (t1 - t0).as_secs_f64(),
+                t1.elapsed().as_secs_f64()
+            );
+        }
     }
 }
 
@@ -202,10 +211,10 @@ fn fill_rec<const D: usize>(
                     let j = s + jj;
                     let r2 = (xi - xj).norm_squared();
                     if j != i && r2 < ctx.r2max {
-                        let r = r2.sqrt();
+                        let (w, g) = ctx.kernel.w_and_grad_factor(r2.sqrt());
                         j_out[k] = j as u32;
-                        g_out[k] = ctx.kernel.grad_factor(r);
-                        w_out[k] = ctx.kernel.w(r);
+                        g_out[k] = g;
+                        w_out[k] = w;
                         k += 1;
                     }
                 }
