@@ -274,7 +274,7 @@ pub struct Time {
     #[serde(default)]
     pub stepping: Option<Stepping>,
     /// Courant number on h (dimensionless, in (0, 0.5]) of `"cfl"` stepping:
-    /// Δt ≤ cfl·h/|u|_max. Default 0.25.
+    /// Δt ≤ cfl·h/|u|_max. Default 0.4.
     #[serde(default)]
     pub cfl: Option<f64>,
 }
@@ -290,7 +290,7 @@ pub enum Stepping {
 }
 
 /// The Courant number of CFL steps when `time.cfl` is absent.
-pub const DEFAULT_CFL: f64 = 0.25;
+pub const DEFAULT_CFL: f64 = 0.4;
 
 /// The largest Courant number a case may set (`time.cfl`): the wall guard keeps every
 /// particle out of the walls up to it (tests/tests/validation.rs).

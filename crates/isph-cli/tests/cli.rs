@@ -132,7 +132,7 @@ fn check_prints_counts_and_memory() {
         s.contains("projection      isph: incremental (memory fade 0.1 s)"),
         "{s}"
     );
-    assert!(s.contains("CFL 0.25, dt at most 0.001 s"), "{s}");
+    assert!(s.contains("CFL 0.4, dt at most 0.001 s"), "{s}");
     let o = isph()
         .args([
             "check",
