@@ -1069,12 +1069,17 @@ impl<const D: usize> Solver<D> {
         let n = p.len();
         sc.x.resize(n, 0.0);
         let incremental = self.params.scheme.incremental();
+        let pp = &sc.p_prev;
         sc.x.par_iter_mut().enumerate().for_each(|(i, x)| {
-            // The increment starts from zero (its size is this step's change).
-            *x = if sc.active[i] && !incremental {
-                p.p[i]
-            } else {
-                0.0
+            // The paper's scheme starts from the last pressure. The increment starts
+            // from (1 − f) pⁿ = pⁿ − p_prev, its value where the pressure has settled
+            // (the fixed point of pⁿ⁺¹ = (1 − ω) pⁿ + ω (f pⁿ + δp) is δp = (1 − f) p):
+            // the same solution to the tolerance, with fewer iterations (the standard
+            // case's first 0.1 s 16.4 -> 15.4 per step, docs/performance.md).
+            *x = match (sc.active[i], incremental) {
+                (false, _) => 0.0,
+                (true, false) => p.p[i],
+                (true, true) => p.p[i] - pp[i],
             };
         });
         let a = CsrMatrix {
