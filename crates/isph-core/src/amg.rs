@@ -212,34 +212,54 @@ impl Amg {
         });
     }
 
-    /// q = Ã x with the f32 copy of the fine matrix (diagonal in f64).
-    fn fine_apply(&self, diag: &[f64], x: &[f64], q: &mut [f64]) {
+    /// q = Ã x with the f32 copy of the fine matrix (diagonal in f64), for K vectors
+    /// stored interleaved (`x[i * K + l]` is row i of vector l): the matrix is read
+    /// once for all of them, and each vector's row sum runs in the order of K = 1.
+    fn fine_apply<const K: usize>(&self, diag: &[f64], x: &[f64], q: &mut [f64]) {
         let (st, ent) = (&self.fine_start, &self.fine_ent);
-        q.par_iter_mut().enumerate().for_each(|(i, qi)| {
-            let mut acc = diag[i] * x[i];
-            for &(j, c) in &ent[st[i]..st[i + 1]] {
-                acc -= f64::from(c) * x[j as usize];
+        q.par_chunks_mut(K).enumerate().for_each(|(i, qi)| {
+            let mut acc = [0.0; K];
+            for (l, a) in acc.iter_mut().enumerate() {
+                *a = diag[i] * x[i * K + l];
             }
-            *qi = acc;
+            for &(j, c) in &ent[st[i]..st[i + 1]] {
+                let c = f64::from(c);
+                let xj = &x[j as usize * K..(j as usize + 1) * K];
+                for (a, xj) in acc.iter_mut().zip(xj) {
+                    *a -= c * xj;
+                }
+            }
+            qi.copy_from_slice(&acc);
         });
     }
 
     /// z = M⁻¹ r: one V(1,1) cycle (Jacobi where there is no hierarchy).
     pub fn apply(&mut self, a: &CsrMatrix<'_>, r: &[f64], z: &mut [f64]) {
-        let n = r.len();
+        self.apply_lanes::<1>(a, r, z);
+    }
+
+    /// z = M⁻¹ r for K right-hand sides stored interleaved (`r[i * K + l]`), in one
+    /// pass over each level's matrix: each vector gets the result of [`Amg::apply`]
+    /// bit for bit.
+    pub fn apply_lanes<const K: usize>(&mut self, a: &CsrMatrix<'_>, r: &[f64], z: &mut [f64]) {
+        let n = r.len() / K;
         if self.depth == 0 {
-            z.par_iter_mut()
-                .enumerate()
-                .for_each(|(i, zi)| *zi = r[i] / a.diag[i]);
+            z.par_chunks_mut(K).enumerate().for_each(|(i, zi)| {
+                for (l, zl) in zi.iter_mut().enumerate() {
+                    *zl = r[i * K + l] / a.diag[i];
+                }
+            });
             return;
         }
         // Pre-smoothing from zero: z = ω D⁻¹ r; residual.
-        z.par_iter_mut()
-            .enumerate()
-            .for_each(|(i, zi)| *zi = OMEGA * r[i] / a.diag[i]);
+        z.par_chunks_mut(K).enumerate().for_each(|(i, zi)| {
+            for (l, zl) in zi.iter_mut().enumerate() {
+                *zl = OMEGA * r[i * K + l] / a.diag[i];
+            }
+        });
         let mut fr = std::mem::take(&mut self.fine_r);
-        fr.resize(n, 0.0);
-        self.fine_apply(a.diag, z, &mut fr);
+        fr.resize(n * K, 0.0);
+        self.fine_apply::<K>(a.diag, z, &mut fr);
         self.fine_r = fr;
         self.fine_r
             .par_iter_mut()
@@ -250,119 +270,146 @@ impl Amg {
             let l = &mut self.levels[0];
             let fr = &self.fine_r;
             let (ms, mem) = (&l.mstart, &l.members);
-            l.b.resize(l.n, 0.0);
-            l.b.par_iter_mut().enumerate().for_each(|(c, b)| {
-                *b = mem[ms[c]..ms[c + 1]].iter().map(|&i| fr[i as usize]).sum();
+            l.b.resize(l.n * K, 0.0);
+            l.b.par_chunks_mut(K).enumerate().for_each(|(c, b)| {
+                restrict_row::<K>(&mem[ms[c]..ms[c + 1]], fr, b);
             });
         }
-        self.cycle(0);
+        self.cycle::<K>(0);
         // Prolong and correct; rows outside the PPE are identity rows.
         let fp = &self.fine_parent;
         let x1 = &self.levels[0].x;
         let oc = if self.depth > 1 { OVER_CORRECTION } else { 1.0 };
-        z.par_iter_mut().enumerate().for_each(|(i, zi)| {
+        z.par_chunks_mut(K).enumerate().for_each(|(i, zi)| {
             let p = fp[i];
             if p != u32::MAX {
-                *zi += oc * x1[p as usize];
+                for (l, zl) in zi.iter_mut().enumerate() {
+                    *zl += oc * x1[p as usize * K + l];
+                }
             }
         });
         // Post-smoothing.
         let mut fr = std::mem::take(&mut self.fine_r);
-        self.fine_apply(a.diag, z, &mut fr);
+        self.fine_apply::<K>(a.diag, z, &mut fr);
         self.fine_r = fr;
         let fr = &self.fine_r;
-        z.par_iter_mut()
-            .enumerate()
-            .for_each(|(i, zi)| *zi += OMEGA * (r[i] - fr[i]) / a.diag[i]);
+        z.par_chunks_mut(K).enumerate().for_each(|(i, zi)| {
+            for (l, zl) in zi.iter_mut().enumerate() {
+                let k = i * K + l;
+                *zl += OMEGA * (r[k] - fr[k]) / a.diag[i];
+            }
+        });
     }
 
-    /// Solve level `d` (0 = the first coarse level) for its `b` into its `x`.
-    fn cycle(&mut self, d: usize) {
+    /// Solve level `d` (0 = the first coarse level) for its `b` into its `x` (K
+    /// interleaved vectors).
+    fn cycle<const K: usize>(&mut self, d: usize) {
         let last = d + 1 == self.depth;
         if last {
             let l = &mut self.levels[d];
-            l.x.resize(l.n, 0.0);
+            l.x.resize(l.n * K, 0.0);
             if self.chol_ok {
-                l.x.copy_from_slice(&l.b);
-                cholesky_solve(&self.chol, l.n, &self.chol_first, &mut l.x);
+                l.x.copy_from_slice(&l.b[..l.n * K]);
+                cholesky_solve::<K>(&self.chol, l.n, &self.chol_first, &mut l.x);
             } else {
                 // Singular coarsest operator (no Dirichlet row in reach): Jacobi sweeps.
                 l.x.iter_mut().for_each(|v| *v = 0.0);
-                l.r.resize(l.n, 0.0);
+                l.r.resize(l.n * K, 0.0);
                 for _ in 0..20 {
-                    smooth(l);
+                    smooth::<K>(l);
                 }
             }
             return;
         }
         {
             let l = &mut self.levels[d];
-            l.x.resize(l.n, 0.0);
-            l.r.resize(l.n, 0.0);
+            l.x.resize(l.n * K, 0.0);
+            l.r.resize(l.n * K, 0.0);
             let (b, diag) = (&l.b, &l.diag);
             l.x.iter_mut()
                 .enumerate()
-                .for_each(|(i, x)| *x = OMEGA * b[i] / diag[i]);
-            residual(l);
+                .for_each(|(k, x)| *x = OMEGA * b[k] / diag[k / K]);
+            residual::<K>(l);
         }
         {
             let (head, tail) = self.levels.split_at_mut(d + 1);
             let (f, c) = (&head[d], &mut tail[0]);
-            c.b.resize(c.n, 0.0);
+            c.b.resize(c.n * K, 0.0);
             let (ms, mem) = (&c.mstart, &c.members);
-            c.b.par_iter_mut()
+            c.b.par_chunks_mut(K)
                 .with_min_len(MIN_ROWS)
                 .enumerate()
-                .for_each(|(cn, b)| {
-                    *b = mem[ms[cn]..ms[cn + 1]]
-                        .iter()
-                        .map(|&i| f.r[i as usize])
-                        .sum();
-                });
+                .for_each(|(cn, b)| restrict_row::<K>(&mem[ms[cn]..ms[cn + 1]], &f.r, b));
         }
-        self.cycle(d + 1);
+        self.cycle::<K>(d + 1);
         let (head, tail) = self.levels.split_at_mut(d + 1);
         let (f, c) = (&mut head[d], &tail[0]);
         let parent = &self.parents[d];
         let oc = OVER_CORRECTION;
-        f.x.par_iter_mut()
+        f.x[..f.n * K]
+            .par_chunks_mut(K)
             .with_min_len(MIN_ROWS)
             .enumerate()
-            .for_each(|(i, x)| *x += oc * c.x[parent[i] as usize]);
-        residual(f);
+            .for_each(|(i, x)| {
+                for (l, xl) in x.iter_mut().enumerate() {
+                    *xl += oc * c.x[parent[i] as usize * K + l];
+                }
+            });
+        residual::<K>(f);
         let (r, diag) = (&f.r, &f.diag);
-        f.x.par_iter_mut()
+        f.x[..f.n * K]
+            .par_chunks_mut(K)
             .with_min_len(MIN_ROWS)
             .enumerate()
-            .for_each(|(i, x)| *x += OMEGA * r[i] / diag[i]);
+            .for_each(|(i, x)| {
+                for (l, xl) in x.iter_mut().enumerate() {
+                    *xl += OMEGA * r[i * K + l] / diag[i];
+                }
+            });
     }
 }
 
-/// r = b − A x on a coarse level.
+/// b = the sum over `members` of the finer level's `fine` (K interleaved vectors).
+#[inline]
+fn restrict_row<const K: usize>(members: &[u32], fine: &[f64], b: &mut [f64]) {
+    for (l, bl) in b.iter_mut().enumerate() {
+        *bl = members.iter().map(|&i| fine[i as usize * K + l]).sum();
+    }
+}
+
 /// Rows per rayon task on the coarse levels (the small ones stay on one thread).
 const MIN_ROWS: usize = 2048;
 
-/// r = b − A x on a coarse level (rows in parallel; each row sums in a fixed order).
-fn residual(l: &mut Level) {
+/// r = b − A x on a coarse level, K interleaved vectors (rows in parallel; each row
+/// sums in a fixed order).
+fn residual<const K: usize>(l: &mut Level) {
     let (diag, x, start, col, val, b) = (&l.diag, &l.x, &l.start, &l.col, &l.val, &l.b);
-    l.r[..l.n]
-        .par_iter_mut()
+    l.r[..l.n * K]
+        .par_chunks_mut(K)
         .with_min_len(MIN_ROWS)
         .enumerate()
         .for_each(|(i, r)| {
-            let mut acc = diag[i] * x[i];
-            for k in start[i]..start[i + 1] {
-                acc += val[k] * x[col[k] as usize];
+            let mut acc = [0.0; K];
+            for (lane, a) in acc.iter_mut().enumerate() {
+                *a = diag[i] * x[i * K + lane];
             }
-            *r = b[i] - acc;
+            for k in start[i]..start[i + 1] {
+                let (v, j) = (val[k], col[k] as usize);
+                for (lane, a) in acc.iter_mut().enumerate() {
+                    *a += v * x[j * K + lane];
+                }
+            }
+            for (lane, r) in r.iter_mut().enumerate() {
+                *r = b[i * K + lane] - acc[lane];
+            }
         });
 }
 
-/// One damped-Jacobi sweep on a coarse level.
-fn smooth(l: &mut Level) {
-    residual(l);
-    for i in 0..l.n {
-        l.x[i] += OMEGA * l.r[i] / l.diag[i];
+/// One damped-Jacobi sweep on a coarse level (K interleaved vectors).
+fn smooth<const K: usize>(l: &mut Level) {
+    residual::<K>(l);
+    for k in 0..l.n * K {
+        l.x[k] += OMEGA * l.r[k] / l.diag[k / K];
     }
 }
 
@@ -540,19 +587,31 @@ fn cholesky(a: &mut [f64], m: usize, first: &mut Vec<usize>) -> bool {
 
 /// Solve L Lᵀ x = b in place (L from [`cholesky`], with its envelope `first`); both
 /// sweeps run along L's rows.
-fn cholesky_solve(l: &[f64], m: usize, first: &[usize], x: &mut [f64]) {
+fn cholesky_solve<const K: usize>(l: &[f64], m: usize, first: &[usize], x: &mut [f64]) {
     for i in 0..m {
-        let mut s = x[i];
+        let mut s = [0.0; K];
+        s.copy_from_slice(&x[i * K..(i + 1) * K]);
         for k in first[i]..i {
-            s -= l[i * m + k] * x[k];
+            let lik = l[i * m + k];
+            for (lane, sl) in s.iter_mut().enumerate() {
+                *sl -= lik * x[k * K + lane];
+            }
         }
-        x[i] = s / l[i * m + i];
+        for (lane, sl) in s.iter().enumerate() {
+            x[i * K + lane] = sl / l[i * m + i];
+        }
     }
     for i in (0..m).rev() {
-        x[i] /= l[i * m + i];
-        let xi = x[i];
+        let mut xi = [0.0; K];
+        for (lane, v) in xi.iter_mut().enumerate() {
+            x[i * K + lane] /= l[i * m + i];
+            *v = x[i * K + lane];
+        }
         for k in first[i]..i {
-            x[k] -= l[i * m + k] * xi;
+            let lik = l[i * m + k];
+            for (lane, v) in xi.iter().enumerate() {
+                x[k * K + lane] -= lik * v;
+            }
         }
     }
 }
@@ -560,7 +619,7 @@ fn cholesky_solve(l: &[f64], m: usize, first: &[usize], x: &mut [f64]) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::pcg::{solve, PcgScratch};
+    use crate::pcg::{solve, solve_pair, PcgScratch};
 
     #[test]
     fn envelope_cholesky_solves_a_banded_spd_system() {
@@ -586,7 +645,7 @@ mod tests {
         // The envelope is the rows' first nonzero columns (row 12 starts 3 before it).
         assert_eq!(first[12], 12 - (1 + 12 % 5));
         let mut x = b.clone();
-        cholesky_solve(&l, m, &first, &mut x);
+        cholesky_solve::<1>(&l, m, &first, &mut x);
         let err = x
             .iter()
             .zip(&x_exact)
@@ -632,6 +691,79 @@ mod tests {
             }
         }
         (start, col, coef, diag, cell)
+    }
+
+    /// Two solves run together give each solve's own result bit for bit, with either
+    /// preconditioner, whichever converges first, and with a zero right-hand side.
+    #[test]
+    fn solve_pair_matches_two_solves_bit_for_bit() {
+        let n = 70;
+        let (start, col, coef, diag, cell) = poisson(n);
+        let a = CsrMatrix {
+            start: &start,
+            col: &col,
+            coef: &coef,
+            diag: &diag,
+        };
+        let source = |m: usize| -> Vec<f64> {
+            (0..n * n)
+                .map(|k| {
+                    if cell[k].is_some() {
+                        ((k * m) % 17) as f64 - 8.0
+                    } else {
+                        0.0
+                    }
+                })
+                .collect()
+        };
+        let (b0, b1, zero) = (source(7919), source(104_729), vec![0.0; n * n]);
+        let guess: Vec<f64> = (0..n * n).map(|k| (k as f64 * 0.01).sin()).collect();
+        let mut amg = Amg::default();
+        amg.setup(&a, &cell);
+        for use_amg in [false, true] {
+            for (tols, rhs) in [
+                ([1e-3, 1e-9], [&b0, &b1]),
+                ([1e-9, 1e-4], [&b0, &b1]),
+                ([1e-6, 1e-6], [&zero, &b1]),
+            ] {
+                let mut s = PcgScratch::default();
+                let (mut x0, mut x1) = (guess.clone(), vec![0.0; n * n]);
+                let mut amg_ref = amg.clone();
+                let r0 = solve(
+                    &a,
+                    rhs[0],
+                    &mut x0,
+                    tols[0],
+                    10_000,
+                    &mut s,
+                    use_amg.then_some(&mut amg_ref),
+                );
+                let r1 = solve(
+                    &a,
+                    rhs[1],
+                    &mut x1,
+                    tols[1],
+                    10_000,
+                    &mut s,
+                    use_amg.then_some(&mut amg_ref),
+                );
+                let (mut y0, mut y1) = (guess.clone(), vec![0.0; n * n]);
+                let mut s2 = PcgScratch::default();
+                let [q0, q1] = solve_pair(
+                    &a,
+                    [rhs[0].as_slice(), rhs[1].as_slice()],
+                    [&mut y0, &mut y1],
+                    tols,
+                    10_000,
+                    &mut s2,
+                    use_amg.then_some(&mut amg),
+                );
+                assert!(r0.converged && r1.converged);
+                assert_eq!((q0, q1), (r0, r1), "amg {use_amg}, tolerances {tols:?}");
+                assert_eq!(y0, x0);
+                assert_eq!(y1, x1);
+            }
+        }
     }
 
     #[test]

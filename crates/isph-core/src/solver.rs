@@ -1147,36 +1147,40 @@ impl<const D: usize> Solver<D> {
         // each step, warm-started from the last one: its source is a density error, not
         // a divergence, and carried from step to step it would integrate that error (an
         // integral controller on the density). (A zero source returns x = 0 at once.)
-        let mut amg = amg;
+        // The two solves of the incremental scheme run together (`pcg::solve_pair`:
+        // one pass over the matrices for both while both iterate, each the result of
+        // its own solve bit for bit).
         let mut alpha_iterations = 0;
-        if incremental {
+        let mut res = if incremental {
             sc.x_alpha.resize(n, 0.0);
             sc.x_alpha.par_iter_mut().enumerate().for_each(|(i, x)| {
                 *x = if sc.active[i] { p.p_alpha[i] } else { 0.0 };
             });
-            let ra = pcg::solve(
+            let [ra, rd] = pcg::solve_pair(
                 &a,
-                &sc.rhs_alpha,
-                &mut sc.x_alpha,
-                tol_alpha,
+                [&sc.rhs_alpha, &sc.rhs],
+                [&mut sc.x_alpha, &mut sc.x],
+                [tol_alpha, tol_div],
                 self.params.cg.max_iterations,
                 &mut sc.pcg,
-                amg.as_deref_mut(),
+                amg,
             );
             if !ra.converged {
                 return Err(cg_failed(&ra, tol_alpha));
             }
             alpha_iterations = ra.iterations;
-        }
-        let mut res = pcg::solve(
-            &a,
-            &sc.rhs,
-            &mut sc.x,
-            tol_div,
-            self.params.cg.max_iterations,
-            &mut sc.pcg,
-            amg,
-        );
+            rd
+        } else {
+            pcg::solve(
+                &a,
+                &sc.rhs,
+                &mut sc.x,
+                tol_div,
+                self.params.cg.max_iterations,
+                &mut sc.pcg,
+                amg,
+            )
+        };
         if incremental {
             // p^{n+1} = (1 − ω) p^n + ω (f p^n + δp) for the divergence part, plus this
             // step's α part (`INCREMENT_RELAXATION`; p_prev holds f p^n).
