@@ -266,6 +266,42 @@ fn rows_rec<T: Send>(
     );
 }
 
+/// Run `f(i, row_i, &mut per_row[i])` in parallel over the rows of a CSR-aligned array
+/// and one value per row, splitting both recursively (nothing is allocated).
+pub fn par_rows_mut_with<T: Send, U: Send>(
+    start: &[usize],
+    data: &mut [T],
+    per_row: &mut [U],
+    f: &(impl Fn(usize, &mut [T], &mut U) + Sync),
+) {
+    let n = start.len() - 1;
+    rows_with_rec(0, n, start, data, per_row, f);
+}
+
+fn rows_with_rec<T: Send, U: Send>(
+    lo: usize,
+    hi: usize,
+    start: &[usize],
+    data: &mut [T],
+    per_row: &mut [U],
+    f: &(impl Fn(usize, &mut [T], &mut U) + Sync),
+) {
+    if hi - lo <= 512 {
+        let base = start[lo];
+        for (i, u) in (lo..hi).zip(per_row.iter_mut()) {
+            f(i, &mut data[start[i] - base..start[i + 1] - base], u);
+        }
+        return;
+    }
+    let mid = (lo + hi) / 2;
+    let (l, r) = data.split_at_mut(start[mid] - start[lo]);
+    let (ul, ur) = per_row.split_at_mut(mid - lo);
+    rayon::join(
+        || rows_with_rec(lo, mid, start, l, ul, f),
+        || rows_with_rec(mid, hi, start, r, ur, f),
+    );
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -2,7 +2,7 @@
 
 use crate::error::SolverError;
 use crate::kernel::QuinticSpline;
-use crate::neighbours::{par_rows_mut, Grid, NeighbourList};
+use crate::neighbours::{par_rows_mut_with, Grid, NeighbourList};
 use crate::params::{Params, SurfaceCriterion, TimeStepping};
 use crate::particles::{Kind, Particles};
 use crate::pcg::{self, CsrMatrix, PcgScratch};
@@ -121,6 +121,8 @@ struct Scratch<const D: usize> {
     rhs: Vec<f64>,
     diag: Vec<f64>,
     coef: Vec<f64>,
+    /// Per row of the PPE assembly: its source, α source and diagonal.
+    row_out: Vec<[f64; 3]>,
     x: Vec<f64>,
     vel_new: Vec<SVector<f64, D>>,
     pcg: PcgScratch,
@@ -933,6 +935,91 @@ impl<const D: usize> Solver<D> {
             }
             s
         };
+        // One pass over the pairs: each row's coefficients (stored), its diagonal, and
+        // its source (the row's three scalars in `row_out`, copied out below).
+        sc.coef.resize(nl.n_pairs(), 0.0);
+        sc.row_out.resize(n, [0.0; 3]);
+        par_rows_mut_with(&nl.start, &mut sc.coef, &mut sc.row_out, &|i, row, out| {
+            let [b, ba, d] = out;
+            *ba = 0.0;
+            if !active[i] {
+                *b = 0.0;
+                *d = 1.0;
+                row.iter_mut().for_each(|c| *c = 0.0);
+                return;
+            }
+            let mut div = 0.0;
+            let mut diag = 0.0;
+            let s = nl.start[i];
+            for (kk, c) in row.iter_mut().enumerate() {
+                let k = s + kk;
+                let j = nl.j[k] as usize;
+                let x = p.pos[i] - p.pos[j];
+                let r2 = x.norm_squared();
+                let g = nl.grad[k];
+                // Asai 2012, Eq. (2.18): ⟨∇·u⟩_i = Σ V_j (u_j − u_i)·∇_iW_ij.
+                div += v * (u_star[j] - u_star[i]).dot(&x) * g;
+                *c = 0.0;
+                if !excluded[j] {
+                    // Eq. (2.21): coefficient of (p_i − p_j) is 2 V_j (r·∇W)/(r²+η²);
+                    // the matrix holds it off the diagonal where j is an unknown.
+                    let cij = -pair_scale(i, j) * 2.0 * v * g * r2 / (r2 + eta2);
+                    diag += cij;
+                    if active[j] {
+                        *c = cij;
+                    }
+                }
+            }
+            if ghosts {
+                // Air ghosts (crate::ghosts) carry their parent's velocity in the
+                // divergence and sit at p = 0 in the Morris Laplacian. They are not
+                // counted in the α-term's density: their sites stay on the initial
+                // lattice while a moving face leaves it, and the ghost-completed
+                // density then errs both ways (ARCHITECTURE.md, "Air ghosts").
+                for &(g, f) in &air.r_pairs[air.r_start[i]..air.r_start[i + 1]] {
+                    let g = g as usize;
+                    let x = p.pos[i] - air.pos[g];
+                    let r2 = x.norm_squared();
+                    // A dummy across the surface from the ghost's parent sees the
+                    // ghost move with the wall (`SurfaceClosure::wall_across`).
+                    let uj = match air.parent[g] {
+                        _ if closure.wall_across(&p.pos, &p.kind, g, i) => u_star[i],
+                        u32::MAX => SVector::zeros(),
+                        par => u_star[par as usize],
+                    };
+                    div += v * (uj - u_star[i]).dot(&x) * f;
+                    let mut scale = match (neumann, p.kind[i]) {
+                        (true, Kind::Wall) => 0.5,
+                        _ => 1.0,
+                    };
+                    if air.parent[g] != u32::MAX {
+                        scale *= air_scale(i, &air.pos[g], air.parent[g] as usize);
+                    }
+                    diag -= scale * 2.0 * v * f * r2 / (r2 + eta2);
+                }
+            }
+            let deficit = p.rho_ref[i] - p.rho[i];
+            // Dummies, and fluid particles with a free-surface neighbour, relax only
+            // compression: there the density deficit is kernel truncation (a wall's
+            // outer layers, partial wetting, the surface rows), not a density error,
+            // and relaxing it creates suction (ARCHITECTURE.md, "α-term").
+            let truncated = p.kind[i] == Kind::Wall
+                || nl.j[nl.start[i]..nl.start[i + 1]]
+                    .iter()
+                    .any(|&j| free_surface[j as usize]);
+            let deficit = if truncated { deficit.min(0.0) } else { deficit };
+            let relax = alpha * deficit / (dt * dt);
+            if split {
+                // The incremental correction solves the α part whole and the
+                // divergence part as an increment (`solve_ppe`).
+                *b = -rho0 / dt * div;
+                *ba = -relax;
+            } else {
+                *b = -(rho0 / dt * div + relax);
+            }
+            *d = diag;
+        });
+        let ro = &sc.row_out;
         sc.rhs.resize(n, 0.0);
         sc.rhs_alpha.resize(n, 0.0);
         sc.diag.resize(n, 0.0);
@@ -941,95 +1028,7 @@ impl<const D: usize> Solver<D> {
             .zip(sc.rhs_alpha.par_iter_mut())
             .zip(sc.diag.par_iter_mut())
             .enumerate()
-            .for_each(|(i, ((b, ba), d))| {
-                *ba = 0.0;
-                if !active[i] {
-                    *b = 0.0;
-                    *d = 1.0;
-                    return;
-                }
-                let mut div = 0.0;
-                let mut diag = 0.0;
-                for k in nl.start[i]..nl.start[i + 1] {
-                    let j = nl.j[k] as usize;
-                    let x = p.pos[i] - p.pos[j];
-                    let r2 = x.norm_squared();
-                    let g = nl.grad[k];
-                    // Asai 2012, Eq. (2.18): ⟨∇·u⟩_i = Σ V_j (u_j − u_i)·∇_iW_ij.
-                    div += v * (u_star[j] - u_star[i]).dot(&x) * g;
-                    if !excluded[j] {
-                        // Eq. (2.21): coefficient of (p_i − p_j) is 2 V_j (r·∇W)/(r²+η²).
-                        diag -= pair_scale(i, j) * 2.0 * v * g * r2 / (r2 + eta2);
-                    }
-                }
-                if ghosts {
-                    // Air ghosts (crate::ghosts) carry their parent's velocity in the
-                    // divergence and sit at p = 0 in the Morris Laplacian. They are not
-                    // counted in the α-term's density: their sites stay on the initial
-                    // lattice while a moving face leaves it, and the ghost-completed
-                    // density then errs both ways (ARCHITECTURE.md, "Air ghosts").
-                    for &(g, f) in &air.r_pairs[air.r_start[i]..air.r_start[i + 1]] {
-                        let g = g as usize;
-                        let x = p.pos[i] - air.pos[g];
-                        let r2 = x.norm_squared();
-                        // A dummy across the surface from the ghost's parent sees the
-                        // ghost move with the wall (`SurfaceClosure::wall_across`).
-                        let uj = match air.parent[g] {
-                            _ if closure.wall_across(&p.pos, &p.kind, g, i) => u_star[i],
-                            u32::MAX => SVector::zeros(),
-                            par => u_star[par as usize],
-                        };
-                        div += v * (uj - u_star[i]).dot(&x) * f;
-                        let mut scale = match (neumann, p.kind[i]) {
-                            (true, Kind::Wall) => 0.5,
-                            _ => 1.0,
-                        };
-                        if air.parent[g] != u32::MAX {
-                            scale *= air_scale(i, &air.pos[g], air.parent[g] as usize);
-                        }
-                        diag -= scale * 2.0 * v * f * r2 / (r2 + eta2);
-                    }
-                }
-                let deficit = p.rho_ref[i] - p.rho[i];
-                // Dummies, and fluid particles with a free-surface neighbour, relax only
-                // compression: there the density deficit is kernel truncation (a wall's
-                // outer layers, partial wetting, the surface rows), not a density error,
-                // and relaxing it creates suction (ARCHITECTURE.md, "α-term").
-                let truncated = p.kind[i] == Kind::Wall
-                    || nl.j[nl.start[i]..nl.start[i + 1]]
-                        .iter()
-                        .any(|&j| free_surface[j as usize]);
-                let deficit = if truncated { deficit.min(0.0) } else { deficit };
-                let relax = alpha * deficit / (dt * dt);
-                if split {
-                    // The incremental correction solves the α part whole and the
-                    // divergence part as an increment (`solve_ppe`).
-                    *b = -rho0 / dt * div;
-                    *ba = -relax;
-                } else {
-                    *b = -(rho0 / dt * div + relax);
-                }
-                *d = diag;
-            });
-        sc.coef.resize(nl.n_pairs(), 0.0);
-        par_rows_mut(&nl.start, &mut sc.coef, &|i, row: &mut [f64]| {
-            let s = nl.start[i];
-            if !active[i] {
-                row.iter_mut().for_each(|c| *c = 0.0);
-                return;
-            }
-            for (kk, c) in row.iter_mut().enumerate() {
-                let k = s + kk;
-                let j = nl.j[k] as usize;
-                *c = if active[j] {
-                    let x = p.pos[i] - p.pos[j];
-                    let r2 = x.norm_squared();
-                    -pair_scale(i, j) * 2.0 * v * nl.grad[k] * r2 / (r2 + eta2)
-                } else {
-                    0.0
-                };
-            }
-        });
+            .for_each(|(i, ((b, ba), d))| [*b, *ba, *d] = ro[i]);
     }
 
     /// Benchmark the sparse matrix–vector product of the last step's PPE matrix:
