@@ -144,11 +144,11 @@ impl NeighbourList {
         self.count.par_iter_mut().enumerate().for_each(|(i, cnt)| {
             let xi = pos[i];
             let mut c = 1u32;
+            // Branch-free: once the particles have mixed, which candidate is within
+            // reach is random, and a branch per candidate is mispredicted half the time.
             grid.for_each_range(&cells[i], |s, e| {
                 for (j, xj) in pos[s..e].iter().enumerate() {
-                    if s + j != i && (xi - xj).norm_squared() < r2max {
-                        c += 1;
-                    }
+                    c += u32::from((s + j != i) & ((xi - xj).norm_squared() < r2max));
                 }
             });
             *cnt = c;
@@ -184,6 +184,9 @@ impl NeighbourList {
     }
 }
 
+/// Candidates packed per batch in the fill pass (a stack buffer).
+const CANDIDATES: usize = 128;
+
 struct FillCtx<'a, const D: usize> {
     grid: &'a Grid<D>,
     pos: &'a [SVector<f64, D>],
@@ -203,20 +206,34 @@ fn fill_rec<const D: usize>(
     w_out: &mut [f64],
 ) {
     if hi - lo <= 512 {
+        let mut jb = [0u32; CANDIDATES];
+        let mut rb = [0.0f64; CANDIDATES];
         for i in lo..hi {
             let mut k = ctx.start[i] - base;
             let xi = ctx.pos[i];
             ctx.grid.for_each_range(&ctx.cells[i], |s, e| {
-                for (jj, xj) in ctx.pos[s..e].iter().enumerate() {
-                    let j = s + jj;
-                    let r2 = (xi - xj).norm_squared();
-                    if j != i && r2 < ctx.r2max {
+                // Branch-free as the count: the candidates within reach are first packed
+                // into a stack buffer (each written, the cursor advanced by the test),
+                // then the kernel is evaluated on them.
+                let mut lo = s;
+                while lo < e {
+                    let hi = (lo + CANDIDATES).min(e);
+                    let mut m = 0;
+                    for (jj, xj) in ctx.pos[lo..hi].iter().enumerate() {
+                        let j = lo + jj;
+                        let r2 = (xi - xj).norm_squared();
+                        jb[m] = j as u32;
+                        rb[m] = r2;
+                        m += usize::from((j != i) & (r2 < ctx.r2max));
+                    }
+                    for (&j, &r2) in jb[..m].iter().zip(&rb[..m]) {
                         let (w, g) = ctx.kernel.w_and_grad_factor(r2.sqrt());
-                        j_out[k] = j as u32;
+                        j_out[k] = j;
                         g_out[k] = g;
                         w_out[k] = w;
                         k += 1;
                     }
+                    lo = hi;
                 }
             });
         }
