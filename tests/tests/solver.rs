@@ -169,8 +169,15 @@ fn amg_preconditioner_gives_the_jacobi_solution_with_fewer_iterations() {
         let set = format!("ppe.preconditioner=\"{pc}\"");
         let (mut solver, probes, mut v) = solver2(
             "dam_break_2d.toml",
-            // Both to the relative tolerance, so that the solutions compare.
-            &["particles.d0=0.01", &set, "ppe.divergence_error=0"],
+            // Both to a tight relative tolerance (the α part too: its shipped 1e-3
+            // leaves differences of that order), so that the solutions compare.
+            &[
+                "particles.d0=0.01",
+                &set,
+                "ppe.divergence_error=0",
+                "ppe.tolerance=1e-9",
+                "ppe.alpha_tolerance=1e-9",
+            ],
         );
         let mut its = 0;
         let mut out = vec![];

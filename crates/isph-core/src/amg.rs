@@ -19,8 +19,12 @@ use crate::neighbours::par_rows_mut;
 use crate::pcg::CsrMatrix;
 use rayon::prelude::*;
 
-/// Damping of the Jacobi smoother.
-const OMEGA: f64 = 0.65;
+/// Damping of the Jacobi smoother. CG iterations per step at 0.65 / 0.8 / 0.9 / 1.0
+/// (docs/performance.md, "Issue 32, third pass"): the standard dam break to 0.4 s
+/// 16.3 / 14.1 / 13.1 / 13.3, the small one 10.7 / 10.1 / 9.9 / 10.0, Zhou at d0 = 0.01
+/// 16.0 / 13.6 / 12.9 / 12.8, the still tank 10.8 / 8.4 / 7.8 / 8.2, SPHERIC at d0 =
+/// 0.04 (3D) 13.4 / 11.1 / 9.8 / 9.0.
+const OMEGA: f64 = 0.9;
 /// Over-correction of the coarse-grid corrections in a hierarchy of more than one coarse
 /// level: the prolonged correction is scaled by this factor. A piecewise-constant
 /// prolongation underestimates a smooth error's amplitude, and the scaling restores
