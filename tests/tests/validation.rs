@@ -318,7 +318,8 @@ fn dam_break_without_energy_bursts_coarse() {
 /// reports its Δt-weighted mean over each coupling step (ARCHITECTURE.md, "Pressure
 /// probes"). Measured (2026-12-21): front at 0.79 m 0.300 s, corner wet 0.317 s,
 /// lowest 20 ms mean +0.41 ρgH, noise 0.14 ρgH, none lost (samples of the last
-/// sub-step: noise 0.13); at most two jet-tip droplets may leave the domain. With the air ghosts coupled to the dry wall ahead of the jet
+/// sub-step: noise 0.13); since 2026-12-22 one jet-tip droplet leaves the domain, and
+/// at most two may. With the air ghosts coupled to the dry wall ahead of the jet
 /// the corner read 0 from 0.30 to 0.67 s (docs/research/2026-12-20-ghosts-across-the-gap.md);
 /// the paper's scheme reads 20 ms means down to −5.8 ρgH and a noise of 2.0 ρgH.
 #[test]
@@ -373,8 +374,9 @@ fn dam_break_corner_pressure_is_loaded_and_smooth() {
     assert!(lowest > 0.05, "20 ms mean of p_corner {lowest:.2} ρgH");
     assert!(noise <= 0.2, "p_corner noise {noise:.3} ρgH");
     // The run-up along the far wall throws its tip's droplets above the tank: one that
-    // leaves the domain is counted lost (spray, as in `dam_break_without_energy_bursts_
-    // coarse`; 2026-12-22: one, at 0.55-0.6 s, launched to 1.28 m over the 0.6 m tank).
+    // leaves the domain is counted lost (spray, as in the coarse energy test,
+    // `dam_break_without_energy_bursts_coarse`; 2026-12-22: one, at 0.55-0.6 s,
+    // launched to 1.28 m over the 0.6 m tank).
     assert!(
         c.lost_particles() <= 2,
         "{} particles lost",

@@ -247,6 +247,7 @@ impl Amg {
     /// bit for bit.
     pub fn apply_lanes<const K: usize>(&mut self, a: &CsrMatrix<'_>, r: &[f64], z: &mut [f64]) {
         let n = r.len() / K;
+        debug_assert!(r.len() == n * K && z.len() == r.len() && a.diag.len() == n);
         if self.depth == 0 {
             z.par_chunks_mut(K).enumerate().for_each(|(i, zi)| {
                 for (l, zl) in zi.iter_mut().enumerate() {
@@ -698,7 +699,8 @@ mod tests {
     }
 
     /// Two solves run together give each solve's own result bit for bit, with either
-    /// preconditioner, whichever converges first, and with a zero right-hand side.
+    /// preconditioner, whichever converges first, with a zero right-hand side or a
+    /// guess that already meets the tolerance in either, and at an iteration cap.
     #[test]
     fn solve_pair_matches_two_solves_bit_for_bit() {
         let n = 70;
@@ -721,51 +723,47 @@ mod tests {
                 .collect()
         };
         let (b0, b1, zero) = (source(7919), source(104_729), vec![0.0; n * n]);
-        let guess: Vec<f64> = (0..n * n).map(|k| (k as f64 * 0.01).sin()).collect();
+        let wave: Vec<f64> = (0..n * n).map(|k| (k as f64 * 0.01).sin()).collect();
         let mut amg = Amg::default();
         amg.setup(&a, &cell);
+        // A guess that already meets the tolerance: b0's solution.
+        let mut solved = vec![0.0; n * n];
+        let mut s = PcgScratch::default();
+        assert!(solve(&a, &b0, &mut solved, 1e-12, 10_000, &mut s, Some(&mut amg)).converged);
+        // (tolerances, sources, guesses, iteration cap)
+        let cases = [
+            ([1e-3, 1e-9], [&b0, &b1], [&wave, &zero], 10_000),
+            ([1e-9, 1e-4], [&b0, &b1], [&wave, &zero], 10_000),
+            ([1e-6, 1e-6], [&zero, &b1], [&wave, &zero], 10_000),
+            ([1e-6, 1e-6], [&b1, &zero], [&zero, &wave], 10_000),
+            ([1e-6, 1e-9], [&b0, &b1], [&solved, &wave], 10_000),
+            ([1e-12, 1e-12], [&b0, &b1], [&wave, &zero], 3),
+        ];
         for use_amg in [false, true] {
-            for (tols, rhs) in [
-                ([1e-3, 1e-9], [&b0, &b1]),
-                ([1e-9, 1e-4], [&b0, &b1]),
-                ([1e-6, 1e-6], [&zero, &b1]),
-            ] {
+            for (tols, rhs, guess, cap) in cases {
                 let mut s = PcgScratch::default();
-                let (mut x0, mut x1) = (guess.clone(), vec![0.0; n * n]);
+                let (mut x0, mut x1) = (guess[0].clone(), guess[1].clone());
                 let mut amg_ref = amg.clone();
-                let r0 = solve(
-                    &a,
-                    rhs[0],
-                    &mut x0,
-                    tols[0],
-                    10_000,
-                    &mut s,
-                    use_amg.then_some(&mut amg_ref),
-                );
-                let r1 = solve(
-                    &a,
-                    rhs[1],
-                    &mut x1,
-                    tols[1],
-                    10_000,
-                    &mut s,
-                    use_amg.then_some(&mut amg_ref),
-                );
-                let (mut y0, mut y1) = (guess.clone(), vec![0.0; n * n]);
+                let pc = use_amg.then_some(&mut amg_ref);
+                let r0 = solve(&a, rhs[0], &mut x0, tols[0], cap, &mut s, pc);
+                let pc = use_amg.then_some(&mut amg_ref);
+                let r1 = solve(&a, rhs[1], &mut x1, tols[1], cap, &mut s, pc);
+                let (mut y0, mut y1) = (guess[0].clone(), guess[1].clone());
                 let mut s2 = PcgScratch::default();
                 let [q0, q1] = solve_pair(
                     &a,
                     [rhs[0].as_slice(), rhs[1].as_slice()],
                     [&mut y0, &mut y1],
                     tols,
-                    10_000,
+                    cap,
                     &mut s2,
                     use_amg.then_some(&mut amg),
                 );
-                assert!(r0.converged && r1.converged);
-                assert_eq!((q0, q1), (r0, r1), "amg {use_amg}, tolerances {tols:?}");
-                assert_eq!(y0, x0);
-                assert_eq!(y1, x1);
+                let what = format!("amg {use_amg}, tolerances {tols:?}, cap {cap}");
+                assert_eq!(r0.converged && r1.converged, cap > 3, "{what}");
+                assert_eq!((q0, q1), (r0, r1), "{what}");
+                assert_eq!(y0, x0, "{what}");
+                assert_eq!(y1, x1, "{what}");
             }
         }
     }

@@ -57,18 +57,16 @@ impl QuinticSpline {
     /// the mispredicted branches of a piecewise evaluation over random pair distances.
     #[inline]
     pub fn w(&self, r: f64) -> f64 {
-        let q = r * self.inv_h;
-        let (a3, a2, a1) = ((3.0 - q).max(0.0), (2.0 - q).max(0.0), (1.0 - q).max(0.0));
-        self.alpha_d * (a3.powi(5) - 6.0 * a2.powi(5) + 15.0 * a1.powi(5))
+        let [(_, f3), (_, f2), (_, f1)] = terms(r * self.inv_h);
+        self.alpha_d * (f3 - 6.0 * f2 + 15.0 * f1)
     }
 
     /// Radial derivative `dW/dr` (1/m^(D+1)); non-positive everywhere. Branch-free as
     /// [`Self::w`].
     #[inline]
     pub fn dw_dr(&self, r: f64) -> f64 {
-        let q = r * self.inv_h;
-        let (a3, a2, a1) = ((3.0 - q).max(0.0), (2.0 - q).max(0.0), (1.0 - q).max(0.0));
-        self.alpha_d_over_h * (-5.0 * a3.powi(4) + 30.0 * a2.powi(4) - 75.0 * a1.powi(4))
+        let [(b3, _), (b2, _), (b1, _)] = terms(r * self.inv_h);
+        self.alpha_d_over_h * (-5.0 * b3 + 30.0 * b2 - 75.0 * b1)
     }
 
     /// `W(r)` and the gradient factor `F(r)` of [`Self::grad_factor`] together (F = 0
@@ -76,10 +74,8 @@ impl QuinticSpline {
     /// search stores both for every pair.
     #[inline]
     pub fn w_and_grad_factor(&self, r: f64) -> (f64, f64) {
-        let q = r * self.inv_h;
-        let (a3, a2, a1) = ((3.0 - q).max(0.0), (2.0 - q).max(0.0), (1.0 - q).max(0.0));
-        let (b3, b2, b1) = (a3 * a3 * a3 * a3, a2 * a2 * a2 * a2, a1 * a1 * a1 * a1);
-        let w = self.alpha_d * (b3 * a3 - 6.0 * (b2 * a2) + 15.0 * (b1 * a1));
+        let [(b3, f3), (b2, f2), (b1, f1)] = terms(r * self.inv_h);
+        let w = self.alpha_d * (f3 - 6.0 * f2 + 15.0 * f1);
         let dw = self.alpha_d_over_h * (-5.0 * b3 + 30.0 * b2 - 75.0 * b1);
         (w, if r > 0.0 { dw / r } else { 0.0 })
     }
@@ -94,6 +90,20 @@ impl QuinticSpline {
             self.dw_dr(r) / r
         }
     }
+}
+
+/// The spline's terms at q: `(max(k − q, 0)⁴, max(k − q, 0)⁵)` for k = 3, 2, 1, each
+/// power formed the same way for W, dW/dr and the fused evaluation, so that they
+/// agree bit for bit. A NaN q gives zeros (`f64::max`); positions are checked finite
+/// before any kernel evaluation (`SolverError::NonFinite`).
+#[inline]
+fn terms(q: f64) -> [(f64, f64); 3] {
+    [3.0, 2.0, 1.0].map(|k: f64| {
+        let a = (k - q).max(0.0);
+        let s = a * a;
+        let a4 = s * s;
+        (a4, a4 * a)
+    })
 }
 
 #[cfg(test)]

@@ -138,7 +138,6 @@ impl NeighbourList {
     ) {
         let n = pos.len();
         let r2max = kernel.support() * kernel.support();
-        let t0 = std::time::Instant::now();
         // Pass 1: counts.
         self.count.resize(n, 0);
         self.count.par_iter_mut().enumerate().for_each(|(i, cnt)| {
@@ -153,7 +152,6 @@ impl NeighbourList {
             });
             *cnt = c;
         });
-        let t1 = std::time::Instant::now();
         // Prefix sum.
         self.start.resize(n + 1, 0);
         self.start[0] = 0;
@@ -174,13 +172,6 @@ impl NeighbourList {
             start: &self.start,
         };
         fill_rec(0, n, 0, &ctx, &mut self.j, &mut self.grad, &mut self.w);
-        if std::env::var_os("ISPH_DEBUG_NL").is_some() {
-            eprintln!(
-                "NB {} {}",
-                (t1 - t0).as_secs_f64(),
-                t1.elapsed().as_secs_f64()
-            );
-        }
     }
 }
 
@@ -215,12 +206,12 @@ fn fill_rec<const D: usize>(
                 // Branch-free as the count: the candidates within reach are first packed
                 // into a stack buffer (each written, the cursor advanced by the test),
                 // then the kernel is evaluated on them.
-                let mut lo = s;
-                while lo < e {
-                    let hi = (lo + CANDIDATES).min(e);
+                let mut b0 = s;
+                while b0 < e {
+                    let b1 = (b0 + CANDIDATES).min(e);
                     let mut m = 0;
-                    for (jj, xj) in ctx.pos[lo..hi].iter().enumerate() {
-                        let j = lo + jj;
+                    for (jj, xj) in ctx.pos[b0..b1].iter().enumerate() {
+                        let j = b0 + jj;
                         let r2 = (xi - xj).norm_squared();
                         jb[m] = j as u32;
                         rb[m] = r2;
@@ -233,7 +224,7 @@ fn fill_rec<const D: usize>(
                         w_out[k] = w;
                         k += 1;
                     }
-                    lo = hi;
+                    b0 = b1;
                 }
             });
         }
@@ -292,6 +283,7 @@ pub fn par_rows_mut_with<T: Send, U: Send>(
     f: &(impl Fn(usize, &mut [T], &mut U) + Sync),
 ) {
     let n = start.len() - 1;
+    assert_eq!(per_row.len(), n, "one value per row");
     rows_with_rec(0, n, start, data, per_row, f);
 }
 

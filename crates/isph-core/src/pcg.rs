@@ -64,9 +64,7 @@ impl CsrMatrix<'_> {
             *qi = acc;
         });
     }
-}
 
-impl CsrMatrix<'_> {
     /// q = A x for two vectors stored interleaved (`x[2 i + l]`): the matrix is read
     /// once for both, and each row sum runs in the order of [`CsrMatrix::apply`].
     pub fn apply_pair(&self, x: &[f64], q: &mut [f64]) {
@@ -248,7 +246,6 @@ fn iterate(
 /// (the two recurrences share no scalar, and every row and block sum runs in the
 /// single solve's order), for fewer bytes moved: the PPE's matrix passes are bound by
 /// memory bandwidth.
-#[allow(clippy::too_many_arguments)]
 pub fn solve_pair(
     a: &CsrMatrix<'_>,
     b: [&[f64]; 2],
@@ -260,6 +257,10 @@ pub fn solve_pair(
 ) -> [PcgResult; 2] {
     let n = a.diag.len();
     let [x0, x1] = x;
+    assert!(
+        b.iter().all(|v| v.len() == n) && x0.len() == n && x1.len() == n,
+        "solve_pair: every vector has the matrix's {n} rows"
+    );
     // Start each recurrence alone (as `solve` does), then interleave its vectors.
     s.r.resize(n, 0.0);
     s.z.resize(n, 0.0);
@@ -271,11 +272,18 @@ pub fn solve_pair(
     let mut bnorm = [0.0; 2];
     let mut rnorm = [0.0; 2];
     let mut rz = [0.0; 2];
-    let mut trivial = false;
+    // A solve that needs no iteration (a zero source, or one the guess meets) ends here,
+    // as in `solve_operator`.
+    let mut at_once: [Option<PcgResult>; 2] = [None, None];
     for (l, (bl, xl)) in b.iter().zip([&mut *x0, &mut *x1]).enumerate() {
         bnorm[l] = dot(bl, bl, &mut s.partial).sqrt();
         if bnorm[l] == 0.0 {
-            trivial = true;
+            xl.iter_mut().for_each(|v| *v = 0.0);
+            at_once[l] = Some(PcgResult {
+                iterations: 0,
+                residual: 0.0,
+                converged: true,
+            });
             continue;
         }
         a.apply(xl, &mut s.q);
@@ -285,7 +293,11 @@ pub fn solve_pair(
         precondition(a, &mut amg, &s.r, &mut s.z);
         rnorm[l] = dot(&s.r, &s.r, &mut s.partial).sqrt();
         if rnorm[l] / bnorm[l] < tol[l] {
-            trivial = true;
+            at_once[l] = Some(PcgResult {
+                iterations: 0,
+                residual: rnorm[l] / bnorm[l],
+                converged: true,
+            });
             continue;
         }
         rz[l] = dot(&s.r, &s.z, &mut s.partial);
@@ -293,11 +305,31 @@ pub fn solve_pair(
         interleave(&s.z, l, &mut s.z2);
         interleave(&s.z, l, &mut s.d2);
     }
-    if trivial {
-        // One of them needs no iteration: solve them one after the other.
-        let r0 = solve(a, b[0], x0, tol[0], max_iter, s, amg.as_deref_mut());
-        let r1 = solve(a, b[1], x1, tol[1], max_iter, s, amg);
-        return [r0, r1];
+    match at_once {
+        [Some(r0), Some(r1)] => return [r0, r1],
+        [Some(done), None] | [None, Some(done)] => {
+            // The other goes on alone from its first iteration.
+            let l = usize::from(at_once[0].is_some());
+            lane(&s.r2, l, &mut s.r);
+            lane(&s.z2, l, &mut s.z);
+            lane(&s.d2, l, &mut s.d);
+            let xl = if l == 0 { &mut *x0 } else { &mut *x1 };
+            let rest = iterate(
+                &mut |x, q| a.apply(x, q),
+                a,
+                xl,
+                tol[l],
+                max_iter,
+                s,
+                amg,
+                bnorm[l],
+                rz[l],
+                rnorm[l],
+                1,
+            );
+            return if l == 0 { [rest, done] } else { [done, rest] };
+        }
+        [None, None] => {}
     }
     let res = |l: usize, it: usize, rnorm: &[f64; 2], converged: bool| PcgResult {
         iterations: it,

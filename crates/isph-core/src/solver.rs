@@ -1061,7 +1061,9 @@ impl<const D: usize> Solver<D> {
         (per, bytes)
     }
 
-    /// Step 7: Jacobi-PCG, warm-started from the last pressure (spec §4.6).
+    /// Step 7: PCG (Jacobi or AMG). The paper's scheme starts from the last pressure
+    /// (spec §4.6); the shipped one solves its α part from the last p_α and its
+    /// increment from (1 − f) pⁿ, the two in lock step (`pcg::solve_pair`).
     fn solve_ppe(&mut self, dt: f64) -> Result<pcg::PcgResult, SolverError> {
         let sc = &mut self.scratch;
         let p = &self.state.particles;
