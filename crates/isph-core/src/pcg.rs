@@ -310,24 +310,14 @@ pub fn solve_pair(
         [Some(done), None] | [None, Some(done)] => {
             // The other goes on alone from its first iteration.
             let l = usize::from(at_once[0].is_some());
-            lane(&s.r2, l, &mut s.r);
-            lane(&s.z2, l, &mut s.z);
-            lane(&s.d2, l, &mut s.d);
-            let xl = if l == 0 { &mut *x0 } else { &mut *x1 };
-            let rest = iterate(
-                &mut |x, q| a.apply(x, q),
-                a,
-                xl,
-                tol[l],
-                max_iter,
-                s,
-                amg,
-                bnorm[l],
-                rz[l],
-                rnorm[l],
-                1,
-            );
-            return if l == 0 { [rest, done] } else { [done, rest] };
+            let alone = Alone {
+                l,
+                bnorm,
+                rz,
+                rnorm,
+                first: 1,
+            };
+            return alone.go_on(a, [x0, x1], tol, max_iter, s, amg, done);
         }
         [None, None] => {}
     }
@@ -347,29 +337,15 @@ pub fn solve_pair(
                 return [res(0, it, &rnorm, false), res(1, it, &rnorm, false)];
             }
             let l = usize::from(broken[0]);
-            lane(&s.r2, l, &mut s.r);
-            lane(&s.z2, l, &mut s.z);
-            lane(&s.d2, l, &mut s.d);
-            let xl = if l == 0 { &mut *x0 } else { &mut *x1 };
-            let rest = iterate(
-                &mut |x, q| a.apply(x, q),
-                a,
-                xl,
-                tol[l],
-                max_iter,
-                s,
-                amg,
-                bnorm[l],
-                rz[l],
-                rnorm[l],
-                it,
-            );
-            let failed = res(1 - l, it, &rnorm, false);
-            return if l == 0 {
-                [rest, failed]
-            } else {
-                [failed, rest]
+            let alone = Alone {
+                l,
+                bnorm,
+                rz,
+                rnorm,
+                first: it,
             };
+            let failed = res(1 - l, it, &rnorm, false);
+            return alone.go_on(a, [x0, x1], tol, max_iter, s, amg, failed);
         }
         let step = [rz[0] / dq[0], rz[1] / dq[1]];
         {
@@ -417,35 +393,72 @@ pub fn solve_pair(
         if done[0] || done[1] {
             // One has converged: the other goes on alone.
             let l = usize::from(done[0]);
-            lane(&s.r2, l, &mut s.r);
-            lane(&s.z2, l, &mut s.z);
-            lane(&s.d2, l, &mut s.d);
-            let xl = if l == 0 { &mut *x0 } else { &mut *x1 };
-            let rest = iterate(
-                &mut |x, q| a.apply(x, q),
-                a,
-                xl,
-                tol[l],
-                max_iter,
-                s,
-                amg,
-                bnorm[l],
-                rz[l],
-                rnorm[l],
-                it + 1,
-            );
-            let finished = res(1 - l, it, &rnorm, true);
-            return if l == 0 {
-                [rest, finished]
-            } else {
-                [finished, rest]
+            let alone = Alone {
+                l,
+                bnorm,
+                rz,
+                rnorm,
+                first: it + 1,
             };
+            let finished = res(1 - l, it, &rnorm, true);
+            return alone.go_on(a, [x0, x1], tol, max_iter, s, amg, finished);
         }
     }
     [
         res(0, max_iter, &rnorm, false),
         res(1, max_iter, &rnorm, false),
     ]
+}
+
+/// Lane `l` of [`solve_pair`] going on alone from iteration `first`, with the scalars
+/// of both lanes at that point.
+struct Alone {
+    l: usize,
+    bnorm: [f64; 2],
+    rz: [f64; 2],
+    rnorm: [f64; 2],
+    first: usize,
+}
+
+impl Alone {
+    /// Take lane `l`'s vectors out of the interleaved pairs, run its CG to the end with
+    /// [`iterate`], and return both results, `other` for the lane that has ended.
+    #[allow(clippy::too_many_arguments)]
+    fn go_on(
+        self,
+        a: &CsrMatrix<'_>,
+        x: [&mut [f64]; 2],
+        tol: [f64; 2],
+        max_iter: usize,
+        s: &mut PcgScratch,
+        amg: Option<&mut Amg>,
+        other: PcgResult,
+    ) -> [PcgResult; 2] {
+        let l = self.l;
+        lane(&s.r2, l, &mut s.r);
+        lane(&s.z2, l, &mut s.z);
+        lane(&s.d2, l, &mut s.d);
+        let [x0, x1] = x;
+        let xl = if l == 0 { x0 } else { x1 };
+        let rest = iterate(
+            &mut |x, q| a.apply(x, q),
+            a,
+            xl,
+            tol[l],
+            max_iter,
+            s,
+            amg,
+            self.bnorm[l],
+            self.rz[l],
+            self.rnorm[l],
+            self.first,
+        );
+        if l == 0 {
+            [rest, other]
+        } else {
+            [other, rest]
+        }
+    }
 }
 
 /// Write vector `v` into lane `l` of the interleaved pair `out`.
