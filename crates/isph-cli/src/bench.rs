@@ -182,6 +182,72 @@ fn alpha_and_dt(case: &Path, set: &[&str]) -> Result<(f64, f64)> {
     Ok((lc.ppe.alpha, lc.dt()))
 }
 
+/// One line of `isph bench --scaling`: `steps` steps of the case as shipped (with
+/// `set`) after 5 warm-up steps, from t = 0.
+fn scaling_row<const D: usize>(label: &str, case: &Path, set: &[String], steps: u64) -> Result<()> {
+    let lc = isph_case::load_file(case, set).with_context(|| case.display().to_string())?;
+    let setup = lc.build::<D>()?;
+    let n = setup.particles.len();
+    let mut solver = Solver::new(setup.params.clone(), setup.particles)?;
+    for _ in 0..5 {
+        solver.step(f64::INFINITY)?;
+    }
+    let t0 = solver.phase_times();
+    let (mut cg, mut sim) = (0usize, 0.0);
+    let started = Instant::now();
+    for _ in 0..steps {
+        let r = solver.step(f64::INFINITY)?;
+        cg += r.cg_iterations;
+        sim += r.dt;
+    }
+    let wall = started.elapsed().as_secs_f64();
+    let t1 = solver.phase_times();
+    let ms = |a: f64, b: f64| 1e3 * (a - b) / steps as f64;
+    println!(
+        "{label:<24} N = {n:>7}  {:>6.2} µs per particle-step  {:>8.1} ms/step (neighbours {:.1}, \
+         assembly {:.1}, cg {:.1}, other {:.1})  CG {:>4.1} it/step  pairs/particle {:>5.1}  \
+         mean dt {:.2e} s  peak RSS {}",
+        1e6 * wall / (n as f64 * steps as f64),
+        1e3 * wall / steps as f64,
+        ms(t1.neighbours, t0.neighbours),
+        ms(t1.assembly, t0.assembly),
+        ms(t1.cg, t0.cg),
+        ms(t1.other, t0.other),
+        cg as f64 / steps as f64,
+        solver.n_pairs() as f64 / n as f64,
+        sim / steps as f64,
+        peak_rss_mib()
+            .map(|m| format!("{m:.0} MiB"))
+            .unwrap_or_else(|| "n/a".into()),
+    );
+    Ok(())
+}
+
+/// The cost against N as shipped (issue 32): the standard case's layout
+/// (cases/bench_dam_break_2d.toml) from 6 000 to 200 000 particles, then SPHERIC Test 2
+/// (3D) at d0 = 0.02 and 0.0125 m. A cost that grows as N keeps its µs per
+/// particle-step. The rows run from t = 0 (the column's first steps), one after
+/// another, so the peak memory is the largest so far.
+pub fn scaling(cases: &Path, steps: u64, threads: usize) -> Result<()> {
+    println!("isph bench --scaling: {steps} steps after 5 warm-up steps each, from t = 0, {threads} threads");
+    let std2d = cases.join("bench_dam_break_2d.toml");
+    for d0 in [0.02, 0.014, 0.01, 0.007, 0.005, 0.0035] {
+        let set = [format!("particles.d0={d0}")];
+        scaling_row::<2>(&format!("2D dam break d0={d0}"), &std2d, &set, steps)?;
+    }
+    let spheric = cases.join("spheric_test2.toml");
+    for d0 in [0.02, 0.0125] {
+        let set = [format!("particles.d0={d0}")];
+        scaling_row::<3>(
+            &format!("3D SPHERIC d0={d0}"),
+            &spheric,
+            &set,
+            (steps / 4).max(2),
+        )?;
+    }
+    Ok(())
+}
+
 /// Run the standard benchmark set.
 pub fn bench(cases: &Path, steps: u64, threads: usize) -> Result<()> {
     println!("isph bench: {steps} steps after 10 warm-up steps, {threads} threads");

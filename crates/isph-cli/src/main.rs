@@ -106,6 +106,12 @@ enum Command {
         /// ratio of their wall times per simulated second.
         #[arg(long)]
         versus_peer: bool,
+        /// Instead: the cost against N as shipped (the standard case's layout at d0 from
+        /// 0.02 to 0.0035 m, 6 000 to 200 000 particles, then SPHERIC Test 2 in 3D at
+        /// d0 = 0.02 and 0.0125 m): µs per particle-step, CG iterations, phase split,
+        /// peak memory, `--steps` steps after 5 warm-up steps each.
+        #[arg(long)]
+        scaling: bool,
         /// The peer script (`run_splishsplash.sh dfsph WORKDIR`).
         #[arg(long, default_value = "../shared/peers/run_splishsplash.sh")]
         peer_script: PathBuf,
@@ -272,6 +278,7 @@ fn run_main() -> Result<()> {
             standard,
             spheric,
             versus_peer,
+            scaling,
             peer_script,
             peer_dir,
         } => {
@@ -279,6 +286,8 @@ fn run_main() -> Result<()> {
             let n = pool.current_num_threads();
             if versus_peer {
                 pool.install(|| bench::versus_peer(&cases, n, &peer_script, &peer_dir))
+            } else if scaling {
+                pool.install(|| bench::scaling(&cases, steps, n))
             } else if spheric {
                 pool.install(|| bench::spheric(&cases, steps, n))
             } else if standard {

@@ -5,10 +5,10 @@
 //! Aggregates are the cells of nested grids over the particles (2 d0, 4 d0, …): the
 //! PPE is a particle Laplacian, so geometry gives well-shaped aggregates at no search
 //! cost. The prolongation is piecewise constant and the coarse operators are Galerkin,
-//! A_c = Pᵀ A P. One application is a symmetric V(1,1) cycle with damped-Jacobi
-//! smoothing, over-corrected coarse corrections (`OVER_CORRECTION`) and an envelope
-//! Cholesky solve on the coarsest level, so it is an SPD
-//! preconditioner for CG. The cycle's two fine-level products use a compact f32 copy
+//! A_c = Pᵀ A P. One application is a symmetric cycle with damped-Jacobi smoothing
+//! (V(1,1), with two visits of each coarse level above `W_CYCLE_ROWS` unknowns),
+//! over-corrected coarse corrections (`OVER_CORRECTION`) and an envelope Cholesky solve
+//! on the coarsest level, so it is an SPD preconditioner for CG. The cycle's two fine-level products use a compact f32 copy
 //! of the fine matrix (nonzero couplings only); the CG's own product stays in f64, so
 //! the converged pressure is that of the f64 system. Setup runs every step (the matrix
 //! changes); every loop has a fixed order (the Galerkin products build fixed chunks of
@@ -35,6 +35,18 @@ const OMEGA: f64 = 0.9;
 /// solved exactly, keeps 1 (the small dam break: 11.3 at 1, 12.1 at 1.5). The cycle
 /// stays symmetric, so it is still an SPD preconditioner.
 const OVER_CORRECTION: f64 = 1.5;
+/// A coarse level of more than this many unknowns is solved by two cycles of the next
+/// (a W-cycle there), a smaller one by one (a V-cycle). The V-cycle's CG iterations per
+/// step grow with N (the standard dam break's layout from t = 0: 10.1 at 6 800
+/// particles, 12.4 at 23 600, 16.3 at 87 000, 20.3 at 174 000); with the W-cycle on the
+/// large levels 10.1, 9.6, 9.6, 10.1, and the CG phase 0 %, −4 to −10 %, −16 %, −30 %
+/// (SPHERIC at d0 = 0.02, 3D: 15.0 → 10.4 iterations, −23 %; docs/performance.md,
+/// "Issue 32, fourth pass"). Below the bound the second visit of the small levels
+/// (each visited 2^depth times in a full W-cycle, the coarsest solve with them) costs
+/// more than it saves. The second cycle x ← x + B(b − A x) has the operator 2B − BAB,
+/// SPD while the eigenvalues of BA stay below 2: with over-correction ω_c < 2 they stay
+/// at most ω_c, since the two cycles map (0, 2) into (0, 1].
+const W_CYCLE_ROWS: usize = 2000;
 /// Stop coarsening at this many unknowns (then an envelope Cholesky solve).
 const COARSEST: usize = 400;
 /// At most this many levels below the fine one.
@@ -57,6 +69,7 @@ struct Level {
     b: Vec<f64>,
     x: Vec<f64>,
     r: Vec<f64>,
+    xw: Vec<f64>,
 }
 
 /// Scratch and hierarchy of the AMG preconditioner.
@@ -280,7 +293,7 @@ impl Amg {
                 restrict_row::<K>(&mem[ms[c]..ms[c + 1]], fr, b);
             });
         }
-        self.cycle::<K>(0);
+        self.coarse_solve::<K>(0);
         // Prolong and correct; rows outside the PPE are identity rows.
         let fp = &self.fine_parent;
         let x1 = &self.levels[0].x;
@@ -304,6 +317,28 @@ impl Amg {
                 *zl += OMEGA * (r[k] - fr[k]) / a.diag[i];
             }
         });
+    }
+
+    /// Solve coarse level `c` for its `b` into its `x`: one cycle, and on a level of
+    /// more than `W_CYCLE_ROWS` unknowns (not the coarsest) a second one on the first's
+    /// residual, x ← x + B(b − A x): a W-cycle where the levels are large (Hackbusch
+    /// 1985, ch. 2), so that the iteration count stops growing with N (`W_CYCLE_ROWS`).
+    fn coarse_solve<const K: usize>(&mut self, c: usize) {
+        self.cycle::<K>(c);
+        if c + 1 < self.depth && self.levels[c].n > W_CYCLE_ROWS {
+            let l = &mut self.levels[c];
+            let m = l.n * K;
+            l.xw.clear();
+            l.xw.extend_from_slice(&l.x[..m]);
+            residual::<K>(l);
+            let (b, r) = (&mut l.b, &l.r);
+            b[..m].copy_from_slice(&r[..m]);
+            self.cycle::<K>(c);
+            let l = &mut self.levels[c];
+            for (x, xw) in l.x[..m].iter_mut().zip(&l.xw) {
+                *x += xw;
+            }
+        }
     }
 
     /// Solve level `d` (0 = the first coarse level) for its `b` into its `x` (K
@@ -346,7 +381,7 @@ impl Amg {
                 .enumerate()
                 .for_each(|(cn, b)| restrict_row::<K>(&mem[ms[cn]..ms[cn + 1]], &f.r, b));
         }
-        self.cycle::<K>(d + 1);
+        self.coarse_solve::<K>(d + 1);
         let (head, tail) = self.levels.split_at_mut(d + 1);
         let (f, c) = (&mut head[d], &tail[0]);
         let parent = &self.parents[d];
@@ -703,7 +738,8 @@ mod tests {
     /// guess that already meets the tolerance in either, and at an iteration cap.
     #[test]
     fn solve_pair_matches_two_solves_bit_for_bit() {
-        let n = 70;
+        // 100 × 100: level 1 has 2 401 unknowns, so the W-cycle's second visit runs.
+        let n = 100;
         let (start, col, coef, diag, cell) = poisson(n);
         let a = CsrMatrix {
             start: &start,
