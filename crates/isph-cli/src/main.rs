@@ -19,8 +19,10 @@ struct Cli {
 enum Command {
     /// Run a case: writes probes.csv, summary.json and particle frames to --out.
     Run {
-        /// The case file (TOML).
-        case: PathBuf,
+        /// The case file (TOML); not with --resume, which takes the case from the
+        /// restart file.
+        #[arg(required_unless_present = "resume", conflicts_with = "resume")]
+        case: Option<PathBuf>,
         /// Output directory (created). Default: out/<case name>.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -37,6 +39,15 @@ enum Command {
         /// `isph-iox2 run` / `isph-ros2 run` always have theirs).
         #[arg(long = "plugin", value_name = "iceoryx2|ros2|NAME=PATH[,CONFIG]")]
         plugins: Vec<String>,
+        /// Write a restart file (OUT/restart.isph, replaced each time) every S seconds
+        /// of simulated time, at the first output time from then on.
+        #[arg(long, value_name = "S")]
+        checkpoint_interval: Option<f64>,
+        /// Continue the killed or stopped run whose output folder is DIR from its
+        /// restart file: the same case, overrides and plugins; its files continue as a
+        /// straight run's would have.
+        #[arg(long, value_name = "DIR", conflicts_with_all = ["out", "set", "plugins"])]
+        resume: Option<PathBuf>,
     },
     /// Validate a case and print particle counts and the memory estimate, without running.
     Check {
@@ -181,16 +192,53 @@ fn run_main() -> Result<()> {
             set,
             threads,
             plugins,
+            checkpoint_interval,
+            resume,
         } => {
-            let mut loaded = load(&case, &set)?;
-            for flag in &plugins {
-                loaded.case.plugins.push(plugin_flag(flag)?);
-            }
-            let out = out.unwrap_or_else(|| PathBuf::from("out").join(&loaded.name));
+            let mut opts = isph_runner::RunOptions {
+                checkpoint_interval,
+                resume: None,
+            };
+            let (loaded, case_dir, out) = if let Some(dir) = resume {
+                let c = isph_runner::checkpoint::Checkpoint::read(&dir)?;
+                let loaded = isph_runner::resumed_case(&c, &dir)?;
+                let case_dir = c.record.case_dir.clone();
+                eprintln!(
+                    "{}: resuming from {} at t = {} s",
+                    loaded.name,
+                    dir.join(isph_runner::checkpoint::FILE).display(),
+                    c.record.time
+                );
+                opts.resume = Some(c);
+                (loaded, case_dir, dir)
+            } else {
+                let case = case.expect("clap requires a case without --resume");
+                let mut loaded = load(&case, &set)?;
+                for flag in &plugins {
+                    loaded.case.plugins.push(plugin_flag(flag)?);
+                }
+                let out = out.unwrap_or_else(|| PathBuf::from("out").join(&loaded.name));
+                // Absolute, so that a resumed run finds the case's relative paths from
+                // any working directory.
+                let dir = match case.parent() {
+                    Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+                    _ => PathBuf::from("."),
+                };
+                let dir = std::fs::canonicalize(&dir).unwrap_or(dir);
+                (loaded, Some(dir), out)
+            };
             let pool = pool(threads)?;
             let n_threads = pool.current_num_threads();
             let s = pool.install(|| {
-                isph_runner::run(&loaded, case.parent(), &out, n_threads, true, &factories())
+                isph_runner::run_with(
+                    &loaded,
+                    case_dir.as_deref(),
+                    &out,
+                    n_threads,
+                    true,
+                    &factories(),
+                    &opts,
+                )
             })?;
             // One line at the end, with a terminal or without (the progress bar is
             // cleared; a log or a pipe gets this alone).

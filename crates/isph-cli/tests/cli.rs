@@ -200,6 +200,132 @@ fn failed_run_keeps_probes_and_reports_the_error() {
     assert!(summary.contains("did not converge"));
 }
 
+/// The summary without what depends on the machine (wall times, speed, threads).
+fn summary_without_timing(dir: &std::path::Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let m = v.as_object_mut().unwrap();
+    for k in [
+        "wall_time_s",
+        "particle_steps_per_second",
+        "phase_seconds",
+        "threads",
+    ] {
+        assert!(m.remove(k).is_some(), "summary has {k}");
+    }
+    v
+}
+
+/// A run killed with SIGKILL mid-way and resumed from its restart file (on another
+/// thread count) writes the straight run's probes.csv, loads.csv, frames and summary
+/// (its wall times apart) byte for byte; the killed run's probes.csv holds no torn
+/// row; a damaged or missing restart file is refused with its path.
+#[test]
+fn a_killed_run_resumes_to_the_straight_runs_files() {
+    let (straight, killed) = (scratch("cli_resume_straight"), scratch("cli_resume_killed"));
+    let set = [
+        "--set",
+        "particles.d0=0.02",
+        "--set",
+        "time.end=1.5",
+        "--set",
+        "output.frame_interval=0.1",
+    ];
+    let st = isph()
+        .args(["run", "cases/dam_break_2d.toml", "--threads", "2", "--out"])
+        .arg(&straight)
+        .args(set)
+        .current_dir(repo())
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let mut child = isph()
+        .args(["run", "cases/dam_break_2d.toml", "--threads", "2", "--out"])
+        .arg(&killed)
+        .args(set)
+        .args(["--checkpoint-interval", "0.1"])
+        .current_dir(repo())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // Kill it once it has passed its third restart point (t = 0.3 s: 61 rows of
+    // 0.005 s after the header), before its end.
+    let rows = |dir: &std::path::Path| {
+        std::fs::read_to_string(dir.join("probes.csv")).map_or(0, |t| t.lines().count())
+    };
+    let t0 = std::time::Instant::now();
+    while rows(&killed) < 75 {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run ended before it was killed"
+        );
+        assert!(t0.elapsed().as_secs() < 600, "the run made no progress");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    let full = rows(&straight);
+    assert!(rows(&killed) < full, "killed mid-way");
+    let csv = std::fs::read_to_string(killed.join("probes.csv")).unwrap();
+    assert!(csv.ends_with('\n'), "a torn last row");
+    let cols = csv.lines().next().unwrap().split(',').count();
+    assert!(
+        csv.lines().all(|l| l.split(',').count() == cols),
+        "a torn row"
+    );
+    // Refused: no restart file, a damaged one.
+    let nothing = scratch("cli_resume_nothing");
+    let o = run(&["run", "--resume", nothing.to_str().unwrap()]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && e.contains("cannot resume from") && e.contains("restart.isph"),
+        "{e}"
+    );
+    let damaged = scratch("cli_resume_damaged");
+    let mut b = std::fs::read(killed.join("restart.isph")).unwrap();
+    let mid = b.len() / 2;
+    b[mid] ^= 1;
+    std::fs::write(damaged.join("restart.isph"), b).unwrap();
+    let o = run(&["run", "--resume", damaged.to_str().unwrap()]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && e.contains("checksum"), "{e}");
+    // Resumed on one thread.
+    let o = isph()
+        .args(["run", "--threads", "1", "--resume"])
+        .arg(&killed)
+        .current_dir(repo())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("resuming from"));
+    for f in ["probes.csv", "loads.csv", "frames.pvd"] {
+        let (a, b) = (
+            std::fs::read(straight.join(f)).unwrap(),
+            std::fs::read(killed.join(f)).unwrap(),
+        );
+        assert!(a == b, "{f} differs from the straight run's");
+    }
+    let frames: Vec<_> = std::fs::read_dir(straight.join("frames"))
+        .unwrap()
+        .collect();
+    assert_eq!(frames.len(), 16);
+    for f in frames {
+        let name = f.unwrap().file_name();
+        let a = std::fs::read(straight.join("frames").join(&name)).unwrap();
+        let b = std::fs::read(killed.join("frames").join(&name)).unwrap();
+        assert!(a == b, "frame {name:?} differs");
+    }
+    assert_eq!(
+        summary_without_timing(&straight),
+        summary_without_timing(&killed)
+    );
+}
+
 /// `isph run` loads a C plugin from the case's [[plugins]] and from --plugin, and a
 /// plugin that fails stops the run with its name while keeping the probes.
 #[test]

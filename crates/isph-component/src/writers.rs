@@ -18,6 +18,28 @@ fn due(next: &mut u64, interval: f64, time: f64, end_time: f64) -> bool {
     }
 }
 
+/// The first multiple `k ≥ 1` of `interval` beyond `time` (the writers' `next` once
+/// every row due up to `time` is written; as `due` leaves it).
+fn next_after(interval: f64, time: f64) -> u64 {
+    let tol = 1e-9 * interval;
+    let mut next = 1;
+    while next as f64 * interval <= time + tol {
+        next += 1;
+    }
+    next
+}
+
+/// Where a resumed run's writer picks up: the simulated time of the restart point (s)
+/// and what its file held then.
+#[derive(Debug, Clone)]
+pub struct ResumeAt<T> {
+    /// Simulated time of the restart point (s).
+    pub time: f64,
+    /// The writer's file at that point: the CSV's length in bytes, or the collection's
+    /// text.
+    pub file: T,
+}
+
 /// Writes `probes.csv` (column `t`, then one per probe) at t = 0 and after every step
 /// that reaches a multiple of the interval (and at the end time).
 pub struct ProbeCsvWriter {
@@ -25,6 +47,7 @@ pub struct ProbeCsvWriter {
     interval: f64,
     next: u64,
     csv: Option<ProbeCsv>,
+    resume: Option<u64>,
 }
 
 impl ProbeCsvWriter {
@@ -35,6 +58,19 @@ impl ProbeCsvWriter {
             interval,
             next: 1,
             csv: None,
+            resume: None,
+        }
+    }
+
+    /// Continue the file of a run resumed at `at` (its rows after the restart point
+    /// cut off, no header or first row written again).
+    pub fn resuming(path: PathBuf, interval: f64, at: ResumeAt<u64>) -> Self {
+        Self {
+            path,
+            interval,
+            next: next_after(interval, at.time),
+            csv: None,
+            resume: Some(at.file),
         }
     }
 }
@@ -49,6 +85,10 @@ impl Plugin for ProbeCsvWriter {
         out: &Outputs,
         _: ParticleView<'_>,
     ) -> Result<(), PluginError> {
+        if let Some(len) = self.resume {
+            self.csv = Some(ProbeCsv::append(&self.path, len)?);
+            return Ok(());
+        }
         let names: Vec<&str> = meta.probes.iter().map(|p| p.name.as_str()).collect();
         let mut csv = ProbeCsv::create(&self.path, &names)?;
         csv.write_row(out.time, &out.probes)?;
@@ -82,6 +122,7 @@ pub struct LoadsCsvWriter {
     next: u64,
     csv: Option<ProbeCsv>,
     row: Vec<f64>,
+    resume: Option<u64>,
 }
 
 impl LoadsCsvWriter {
@@ -93,6 +134,16 @@ impl LoadsCsvWriter {
             next: 1,
             csv: None,
             row: Vec::new(),
+            resume: None,
+        }
+    }
+
+    /// Continue the file of a run resumed at `at` (as [`ProbeCsvWriter::resuming`]).
+    pub fn resuming(path: PathBuf, interval: f64, at: ResumeAt<u64>) -> Self {
+        Self {
+            next: next_after(interval, at.time),
+            resume: Some(at.file),
+            ..Self::new(path, interval)
         }
     }
 
@@ -133,8 +184,12 @@ impl Plugin for LoadsCsvWriter {
             .flat_map(|b| comps.iter().map(move |c| format!("{}.{c}", b.name)))
             .collect();
         let names: Vec<&str> = names.iter().map(String::as_str).collect();
-        self.csv = Some(ProbeCsv::create(&self.path, &names)?);
         self.row.reserve(names.len());
+        if let Some(len) = self.resume {
+            self.csv = Some(ProbeCsv::append(&self.path, len)?);
+            return Ok(());
+        }
+        self.csv = Some(ProbeCsv::create(&self.path, &names)?);
         self.write(meta, out)
     }
     fn after_step(
@@ -157,6 +212,7 @@ pub struct VtpFrameWriter {
     interval: f64,
     next: u64,
     pvd: Option<PvdCollection>,
+    resume: Option<ResumeAt<String>>,
 }
 
 impl VtpFrameWriter {
@@ -167,6 +223,18 @@ impl VtpFrameWriter {
             interval,
             next: 1,
             pvd: None,
+            resume: None,
+        }
+    }
+
+    /// Continue the frames of a run resumed at `at`, whose `frames.pvd` read
+    /// `at.file` then: its entries after the restart point are dropped, and the frames
+    /// after it are written again under their numbers.
+    pub fn resuming(dir: PathBuf, interval: f64, at: ResumeAt<String>) -> Self {
+        Self {
+            next: next_after(interval, at.time),
+            resume: Some(at),
+            ..Self::new(dir, interval)
         }
     }
     fn write(&mut self, k: u64, t: f64, p: ParticleView<'_>) -> Result<(), PluginError> {
@@ -192,7 +260,15 @@ impl Plugin for VtpFrameWriter {
         p: ParticleView<'_>,
     ) -> Result<(), PluginError> {
         std::fs::create_dir_all(self.dir.join("frames"))?;
-        self.pvd = Some(PvdCollection::new(&self.dir.join("frames.pvd")));
+        let path = self.dir.join("frames.pvd");
+        if let Some(at) = &self.resume {
+            let t_max = at.time + 1e-9 * self.interval;
+            let pvd = PvdCollection::resume(&path, &at.file, t_max)?;
+            pvd.write()?;
+            self.pvd = Some(pvd);
+            return Ok(());
+        }
+        self.pvd = Some(PvdCollection::new(&path));
         self.write(0, out.time, p)
     }
     fn after_step(

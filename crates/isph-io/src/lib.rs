@@ -58,6 +58,37 @@ impl ProbeCsv {
         Ok(s)
     }
 
+    /// Continue an existing file (a resumed run): cut it to its first `len` bytes (the
+    /// rows written up to the restart point; a row is written whole, in one flush) and
+    /// append after them. Fails when the file is shorter than `len`.
+    pub fn append(path: &Path, len: u64) -> Result<Self, IoError> {
+        let f = std::fs::OpenOptions::new()
+            .write(true)
+            .open(path)
+            .map_err(io_err(path))?;
+        let have = f.metadata().map_err(io_err(path))?.len();
+        if have < len {
+            return Err(IoError {
+                path: path.to_path_buf(),
+                source: std::io::Error::new(
+                    std::io::ErrorKind::UnexpectedEof,
+                    format!("{have} bytes, the restart point needs {len}"),
+                ),
+            });
+        }
+        f.set_len(len).map_err(io_err(path))?;
+        drop(f);
+        let f = std::fs::OpenOptions::new()
+            .append(true)
+            .open(path)
+            .map_err(io_err(path))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            out: BufWriter::new(f),
+            line: String::new(),
+        })
+    }
+
     fn flush_line(&mut self) -> Result<(), IoError> {
         self.out
             .write_all(self.line.as_bytes())
@@ -184,9 +215,47 @@ impl PvdCollection {
             entries: vec![],
         }
     }
-    /// Add a frame file (relative to the collection) at time `t` and rewrite the file.
+    /// A collection continuing `text`, the collection file as an earlier run wrote it
+    /// (a resumed run), keeping its frames up to time `t_max` (s). Entries it cannot
+    /// read are an error naming the line.
+    pub fn resume(path: &Path, text: &str, t_max: f64) -> Result<Self, IoError> {
+        let bad = |line: &str| IoError {
+            path: path.to_path_buf(),
+            source: std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                format!("not a frame entry of this writer: {line}"),
+            ),
+        };
+        let mut entries = Vec::new();
+        for line in text.lines().filter(|l| l.starts_with("<DataSet ")) {
+            let field = |key: &str| {
+                let at = line.find(key)? + key.len();
+                let end = line[at..].find('"')? + at;
+                Some(&line[at..end])
+            };
+            let t: f64 = field("timestep=\"")
+                .and_then(|v| v.parse().ok())
+                .ok_or_else(|| bad(line))?;
+            let file = field("file=\"").ok_or_else(|| bad(line))?;
+            if t <= t_max {
+                entries.push((t, file.to_string()));
+            }
+        }
+        Ok(Self {
+            path: path.to_path_buf(),
+            entries,
+        })
+    }
+
+    /// Add a frame file (relative to the collection) at time `t` and rewrite the file
+    /// (beside it, then renamed over it, so a reader or a killed run never sees half).
     pub fn add(&mut self, t: f64, file: &str) -> Result<(), IoError> {
         self.entries.push((t, file.to_string()));
+        self.write()
+    }
+
+    /// Write the collection (beside it, then renamed over it).
+    pub fn write(&self) -> Result<(), IoError> {
         let mut s = String::from(
             "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n",
         );
@@ -194,7 +263,7 @@ impl PvdCollection {
             let _ = writeln!(s, "<DataSet timestep=\"{t:.9e}\" part=\"0\" file=\"{f}\"/>");
         }
         s.push_str("</Collection>\n</VTKFile>\n");
-        std::fs::write(&self.path, s).map_err(io_err(&self.path))
+        write_replacing(&self.path, s.as_bytes())
     }
 }
 
@@ -249,5 +318,20 @@ pub struct Summary {
 /// Write the summary as pretty JSON.
 pub fn write_summary(path: &Path, s: &Summary) -> Result<(), IoError> {
     let text = serde_json::to_string_pretty(s).expect("summary serialises");
-    std::fs::write(path, text + "\n").map_err(io_err(path))
+    write_replacing(path, (text + "\n").as_bytes())
+}
+
+/// Write `bytes` to `path` by writing a file beside it (`NAME.tmp`), syncing it and
+/// renaming it over `path`: whoever reads `path`, or a run killed meanwhile, sees the
+/// old file or the new one, never a part.
+pub fn write_replacing(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = PathBuf::from(tmp);
+    let mut f = File::create(&tmp).map_err(io_err(&tmp))?;
+    f.write_all(bytes)
+        .and_then(|_| f.sync_all())
+        .map_err(io_err(&tmp))?;
+    drop(f);
+    std::fs::rename(&tmp, path).map_err(io_err(path))
 }

@@ -4,10 +4,12 @@
 #![warn(missing_docs)]
 
 pub mod calibrate;
+pub mod checkpoint;
 
+use checkpoint::{Checkpoint, Record, RestartError};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use isph_case::LoadedCase;
-use isph_component::writers::{LoadsCsvWriter, ProbeCsvWriter, VtpFrameWriter};
+use isph_component::writers::{LoadsCsvWriter, ProbeCsvWriter, ResumeAt, VtpFrameWriter};
 use isph_component::{Component, ComponentError, PluginFactory};
 use isph_io::{ProbeInfo, Summary};
 use std::path::{Path, PathBuf};
@@ -33,6 +35,21 @@ pub enum RunError {
     /// The worker threads could not be started (or `--threads 0`).
     #[error("cannot start the worker threads: {0}")]
     Threads(String),
+    /// A run option is out of range.
+    #[error("{0}")]
+    Options(String),
+    /// The restart file to resume from cannot be used.
+    #[error(transparent)]
+    Restart(#[from] RestartError),
+    /// A restart file could not be written; the run stopped there, with its summary and
+    /// every row computed so far on disk.
+    #[error("run stopped at t = {time:.6} s: the restart file could not be written: {source}")]
+    Checkpoint {
+        /// Simulated time reached (s).
+        time: f64,
+        /// Why.
+        source: isph_io::IoError,
+    },
     /// The run stopped early; what was computed up to `time` is on disk.
     #[error("run stopped at t = {time:.6} s (probes up to then are in {}): {source}", probes.display())]
     Stopped {
@@ -98,6 +115,19 @@ pub struct Stats {
     pub cg_max: usize,
 }
 
+/// Restart options of [`run_with`].
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Simulated seconds between restart files (`out/restart.isph`, written at the
+    /// first coupling point at or after each multiple, so that the run's own coupling
+    /// points, and so its results, stay those of a run without them); `None`: none.
+    pub checkpoint_interval: Option<f64>,
+    /// Continue the run of this restart point (its output folder is `out`): the probe
+    /// and load files are cut back to the point, the frames after it written again, and
+    /// the steps, CG counts and wall time carried on.
+    pub resume: Option<Checkpoint>,
+}
+
 /// Run a loaded case to its end time through the component, with the probe-CSV and
 /// VTK-frame writers as plugins after the case's own `[[plugins]]` (those of a kind
 /// the component does not build itself come from `factories`), writing
@@ -116,6 +146,51 @@ pub fn run(
     progress: bool,
     factories: &[&dyn PluginFactory],
 ) -> Result<Summary, RunError> {
+    run_with(
+        case,
+        case_dir,
+        out,
+        threads,
+        progress,
+        factories,
+        &RunOptions::default(),
+    )
+}
+
+/// The case and case folder of a restart point, for [`run_with`]'s `case` and
+/// `case_dir`.
+pub fn resumed_case(c: &Checkpoint, dir: &Path) -> Result<LoadedCase, RestartError> {
+    isph_case::load_str(&c.record.case, &[]).map_err(|e| RestartError {
+        path: dir.join(checkpoint::FILE),
+        why: format!("its case does not load: {e}"),
+    })
+}
+
+/// [`run`] with restart files written and read (`opts`): `isph run
+/// --checkpoint-interval S` and `isph run --resume DIR`. A resumed run continues bit
+/// for bit as the straight run would have (`Component::restore_state`), so its
+/// probes.csv, loads.csv, frames and summary (but its wall times) equal a straight
+/// run's.
+#[allow(clippy::too_many_lines)]
+pub fn run_with(
+    case: &LoadedCase,
+    case_dir: Option<&Path>,
+    out: &Path,
+    threads: usize,
+    progress: bool,
+    factories: &[&dyn PluginFactory],
+    opts: &RunOptions,
+) -> Result<Summary, RunError> {
+    let ckpt_dt = opts
+        .checkpoint_interval
+        .or(opts.resume.as_ref().map(|c| c.record.checkpoint_interval));
+    if let Some(ci) = ckpt_dt {
+        if !(ci.is_finite() && ci > 0.0) {
+            return Err(RunError::Options(format!(
+                "--checkpoint-interval must be a positive number of seconds, not {ci}"
+            )));
+        }
+    }
     std::fs::create_dir_all(out).map_err(|source| RunError::Output {
         path: out.to_path_buf(),
         source,
@@ -124,20 +199,76 @@ pub fn run(
         Component::from_case_with(case.clone(), case_dir.map(Path::to_path_buf), factories)?;
     let probe_dt = case.output.probe_interval;
     let frame_dt = case.output.frame_interval;
-    comp.add_plugin(Box::new(ProbeCsvWriter::new(
-        out.join("probes.csv"),
-        probe_dt,
-    )))?;
-    if !comp.metadata().bodies.is_empty() {
-        comp.add_plugin(Box::new(LoadsCsvWriter::new(
-            out.join("loads.csv"),
+    let has_bodies = !comp.metadata().bodies.is_empty();
+    let resume = opts.resume.as_ref();
+    let restart_file = out.join(checkpoint::FILE);
+    let refused = |why: &str| RestartError {
+        path: restart_file.clone(),
+        why: why.to_string(),
+    };
+    if let Some(c) = resume {
+        let r = &c.record;
+        let at = |file| ResumeAt { time: r.time, file };
+        comp.add_plugin(Box::new(ProbeCsvWriter::resuming(
+            out.join("probes.csv"),
+            probe_dt,
+            at(r.probes_len),
+        )))?;
+        if has_bodies {
+            let len = r
+                .loads_len
+                .ok_or_else(|| refused("it records no loads.csv"))?;
+            comp.add_plugin(Box::new(LoadsCsvWriter::resuming(
+                out.join("loads.csv"),
+                probe_dt,
+                at(len),
+            )))?;
+        }
+        if let Some(f) = frame_dt {
+            let pvd = r
+                .frames_pvd
+                .clone()
+                .ok_or_else(|| refused("it records no frames.pvd"))?;
+            comp.add_plugin(Box::new(VtpFrameWriter::resuming(
+                out.to_path_buf(),
+                f,
+                ResumeAt {
+                    time: r.time,
+                    file: pvd,
+                },
+            )))?;
+        }
+    } else {
+        comp.add_plugin(Box::new(ProbeCsvWriter::new(
+            out.join("probes.csv"),
             probe_dt,
         )))?;
-    }
-    if let Some(f) = frame_dt {
-        comp.add_plugin(Box::new(VtpFrameWriter::new(out.to_path_buf(), f)))?;
+        if has_bodies {
+            comp.add_plugin(Box::new(LoadsCsvWriter::new(
+                out.join("loads.csv"),
+                probe_dt,
+            )))?;
+        }
+        if let Some(f) = frame_dt {
+            comp.add_plugin(Box::new(VtpFrameWriter::new(out.to_path_buf(), f)))?;
+        }
     }
     comp.initialize()?;
+    let mut stats = Stats::default();
+    let (mut wall_before, mut phase_before) = (0.0, [0.0; 4]);
+    if let Some(c) = resume {
+        comp.restore_state(&c.state)
+            .map_err(|e| refused(&format!("its state does not restore: {e}")))?;
+        let r = &c.record;
+        stats = Stats {
+            steps: r.steps,
+            cg_total: r.cg_total,
+            cg_max: r.cg_max,
+        };
+        wall_before = r.wall_time_s;
+        phase_before = r.phase_seconds;
+    }
+    let mut next_ckpt = ckpt_dt.map(|ci| next_multiple(ci, comp.time()));
     let (n_fluid, n_wall) = comp.particle_counts();
     let end = case.time.end;
     let tol = 1e-9 * probe_dt.min(frame_dt.unwrap_or(f64::INFINITY));
@@ -150,9 +281,9 @@ pub fn run(
         ProgressStyle::with_template("{bar:40} t = {msg} [{elapsed_precise} < {eta_precise}]")
             .expect("valid template"),
     );
-    let mut stats = Stats::default();
     let started = Instant::now();
     let mut error: Option<isph_component::ComponentError> = None;
+    let mut ckpt_error: Option<isph_io::IoError> = None;
     let (mut k_probe, mut k_frame) = (1u64, 1u64);
     while comp.time() < end - tol {
         let t = comp.time();
@@ -179,6 +310,56 @@ pub fn run(
             }
         }
         let t = comp.time();
+        if let (Some(ci), Some(k)) = (ckpt_dt, next_ckpt) {
+            if t >= k as f64 * ci - 1e-9 * ci {
+                let pt = comp.phase_times();
+                let len = |name: &str| std::fs::metadata(out.join(name)).map(|m| m.len());
+                let rec = (|| -> std::io::Result<Record> {
+                    Ok(Record {
+                        case: toml::to_string(&case.case).map_err(std::io::Error::other)?,
+                        case_dir: case_dir.map(Path::to_path_buf),
+                        checkpoint_interval: ci,
+                        time: t,
+                        steps: stats.steps,
+                        cg_total: stats.cg_total,
+                        cg_max: stats.cg_max,
+                        wall_time_s: wall_before + started.elapsed().as_secs_f64(),
+                        phase_seconds: add4(
+                            phase_before,
+                            [pt.neighbours, pt.assembly, pt.cg, pt.other],
+                        ),
+                        probes_len: len("probes.csv")?,
+                        loads_len: if has_bodies {
+                            Some(len("loads.csv")?)
+                        } else {
+                            None
+                        },
+                        frames_pvd: if frame_dt.is_some() {
+                            Some(std::fs::read_to_string(out.join("frames.pvd"))?)
+                        } else {
+                            None
+                        },
+                    })
+                })();
+                let written = rec
+                    .map_err(|source| isph_io::IoError {
+                        path: restart_file.clone(),
+                        source,
+                    })
+                    .and_then(|record| {
+                        let state = comp.save_state().map_err(|e| isph_io::IoError {
+                            path: restart_file.clone(),
+                            source: std::io::Error::other(e.to_string()),
+                        })?;
+                        Checkpoint { record, state }.write(out)
+                    });
+                if let Err(e) = written {
+                    ckpt_error = Some(e);
+                    break;
+                }
+                next_ckpt = Some(next_multiple(ci, t));
+            }
+        }
         let el = started.elapsed().as_secs_f64().max(1e-9);
         bar.set_position(((t / end) * 1000.0) as u64);
         bar.set_message(format!(
@@ -187,13 +368,13 @@ pub fn run(
             stats.cg_total as f64 / stats.steps.max(1) as f64
         ));
     }
-    if error.is_none() {
+    if error.is_none() && ckpt_error.is_none() {
         if let Err(e) = comp.terminate() {
             error = Some(e);
         }
     }
     bar.finish_and_clear();
-    let wall = started.elapsed().as_secs_f64();
+    let wall = wall_before + started.elapsed().as_secs_f64();
     let pt = comp.phase_times();
     let dim = case.dimension as usize;
     let summary = Summary {
@@ -207,7 +388,7 @@ pub fn run(
         cg_iterations_mean: stats.cg_total as f64 / stats.steps.max(1) as f64,
         cg_iterations_max: stats.cg_max,
         particle_steps_per_second: (n_fluid + n_wall) as f64 * stats.steps as f64 / wall.max(1e-9),
-        phase_seconds: [pt.neighbours, pt.assembly, pt.cg, pt.other],
+        phase_seconds: add4(phase_before, [pt.neighbours, pt.assembly, pt.cg, pt.other]),
         threads,
         n_lost: comp.lost_particles(),
         probes: comp
@@ -221,9 +402,17 @@ pub fn run(
                 position: p.position.map(|x| x[..dim].to_vec()),
             })
             .collect(),
-        error: error.as_ref().map(|e| e.to_string()),
+        error: error.as_ref().map(|e| e.to_string()).or(ckpt_error
+            .as_ref()
+            .map(|e| format!("the restart file could not be written: {e}"))),
     };
     isph_io::write_summary(&out.join("summary.json"), &summary)?;
+    if let Some(source) = ckpt_error {
+        return Err(RunError::Checkpoint {
+            time: comp.time(),
+            source,
+        });
+    }
     if let Some(source) = error {
         return Err(RunError::Stopped {
             time: comp.time(),
@@ -232,4 +421,18 @@ pub fn run(
         });
     }
     Ok(summary)
+}
+
+/// The first multiple k ≥ 1 of `interval` beyond `t` (with the writers' tolerance).
+fn next_multiple(interval: f64, t: f64) -> u64 {
+    let tol = 1e-9 * interval;
+    let mut k = 1;
+    while k as f64 * interval <= t + tol {
+        k += 1;
+    }
+    k
+}
+
+fn add4(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3]]
 }
