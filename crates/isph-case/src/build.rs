@@ -294,6 +294,19 @@ impl LoadedCase {
             }),
             eta2_over_h2: 0.01,
             domain,
+            limits: {
+                let l = c.limits.clone().unwrap_or_default();
+                let extent = (0..D)
+                    .map(|k| tank.max[k] - tank.min[k])
+                    .fold(0.0, f64::max);
+                let free_fall = (2.0 * gravity.norm() * extent).sqrt();
+                isph_core::Limits {
+                    max_speed: l.max_speed.unwrap_or((5.0 * free_fall).max(10.0)),
+                    energy_factor: l
+                        .energy_factor
+                        .unwrap_or(crate::schema::DEFAULT_ENERGY_FACTOR),
+                }
+            },
         };
         let probes = c
             .probes

@@ -48,7 +48,29 @@ pub struct Case {
     /// Plugins (`[[plugins]]`) run around each step, in order.
     #[serde(default)]
     pub plugins: Vec<PluginSpec>,
+    /// Blow-up limits (`[limits]`); defaults when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limits: Option<LimitsSpec>,
 }
+
+/// The bounds past which a step is a blow-up: the run stops with an error naming what
+/// grew, keeping the last good state and every row written (docs/reliability.md).
+#[derive(Debug, Clone, PartialEq, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct LimitsSpec {
+    /// Largest fluid speed (m/s; `inf` for no check). Default: 5 √(2 |g| L) with L the
+    /// tank's largest extent, at least 10 m/s (five times the free-fall speed across
+    /// the tank).
+    pub max_speed: Option<f64>,
+    /// Largest fluid kinetic energy as a multiple of what the fluid can have (its
+    /// initial kinetic energy, its initial potential energy above its lowest particle
+    /// less d0, and the walls' work on it) (dimensionless; `inf` for no check).
+    /// Default 1.25.
+    pub energy_factor: Option<f64>,
+}
+
+/// Default `limits.energy_factor`.
+pub const DEFAULT_ENERGY_FACTOR: f64 = 1.25;
 
 impl Case {
     /// `time.dt` or its scheme's default (s).

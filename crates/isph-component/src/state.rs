@@ -1,8 +1,8 @@
 //! The saved-state buffer: little-endian, versioned, tied to its case, checksummed.
 //!
-//! Layout (format 2; format 1 had no p_α): magic `ISPHSTAT`, u32 format, u64 case fingerprint, u32 dimension,
+//! Layout (format 3; format 1 had no p_α, format 2 no wall work): magic `ISPHSTAT`, u32 format, u64 case fingerprint, u32 dimension,
 //! u64 particle count, u64 body count, f64 time, u64 solver steps, u64 coupling steps,
-//! f64 ν_T max, u64 lost particles, then per particle: position, velocity (D f64 each), ρ, p, p_α, ρ_ref (f64),
+//! f64 ν_T max, u64 lost particles, f64 the walls' work on the fluid, then per particle: position, velocity (D f64 each), ρ, p, p_α, ρ_ref (f64),
 //! kind (u8), body (u16), id (u32), free-surface flag (u8); per body: load (6 f64) and
 //! motion (13 f64); last a u64 FNV-1a checksum of everything before it.
 
@@ -13,7 +13,7 @@ use nalgebra::SVector;
 
 const MAGIC: &[u8; 8] = b"ISPHSTAT";
 /// Format version of the buffer; bumped whenever the layout or meaning changes.
-pub(crate) const FORMAT: u32 = 2;
+pub(crate) const FORMAT: u32 = 3;
 
 fn fnv1a(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
@@ -111,6 +111,7 @@ pub(crate) fn encode<const D: usize>(
     w.u64(steps);
     w.f64(st.nu_t_max);
     w.u64(st.n_lost);
+    w.f64(st.wall_work);
     for i in 0..p.len() {
         p.pos[i].iter().for_each(|v| w.f64(*v));
         p.vel[i].iter().for_each(|v| w.f64(*v));
@@ -176,6 +177,7 @@ pub(crate) fn decode<const D: usize>(
     let steps = r.u64()?;
     st.nu_t_max = r.f64()?;
     st.n_lost = r.u64()?;
+    st.wall_work = r.f64()?;
     let total = template.particles.len() as u64 + template.n_lost;
     if n as u64 + st.n_lost != total {
         return bad(format!(

@@ -382,3 +382,69 @@ fn losing_all_the_fluid_is_an_error_and_stays_one() {
         assert_eq!(c.time(), t);
     }
 }
+
+/// A blow-up is an error that names what grew and when, and leaves the last good
+/// state: the coarse dam break at a fixed Δt = 0.03 s (thirty times its CFL step)
+/// throws the column with more kinetic energy than its potential energy can give
+/// (measured: 292.8 J/m at 0.2 s against the limit 206.0, 1.25 × the 164.8 J/m the
+/// fluid can have), and the same case with `limits.energy_factor = inf` and a speed
+/// limit of 1 m/s stops on the speed instead. The shipped defaults leave the coarse
+/// dam break at its CFL steps at 0.22 of the speed limit and 0.45 of the energy limit
+/// (docs/reliability.md).
+#[test]
+fn a_blow_up_stops_with_what_grew_and_keeps_the_last_good_state() {
+    let coarse = [
+        "particles.d0=0.02",
+        "time.stepping=\"fixed\"",
+        "time.dt=0.03",
+    ];
+    let mut c = dam(&coarse);
+    let (mut last_t, mut last_state) = (c.time(), c.save_state().unwrap());
+    let e = loop {
+        match c.do_step(c.time(), 0.1) {
+            Ok(_) => (last_t, last_state) = (c.time(), c.save_state().unwrap()),
+            Err(e) => break e,
+        }
+        assert!(c.time() < 1.0, "no blow-up by 1 s");
+    };
+    let msg = e.to_string();
+    assert!(
+        matches!(
+            e,
+            ComponentError::Solver(isph_core::SolverError::Unphysical { .. })
+        ) && msg.contains("fluid kinetic energy (J/m)")
+            && msg.contains("the state is that of the step before"),
+        "{msg}"
+    );
+    // Rolled back to the last good coupling point: its state is the last good one
+    // (as restored, which sorts the particles again).
+    assert_eq!(c.time(), last_t);
+    let mut good = dam(&coarse);
+    good.restore_state(&last_state).unwrap();
+    assert!(
+        c.save_state().unwrap() == good.save_state().unwrap(),
+        "the state moved"
+    );
+    assert!(c.outputs().probes.iter().all(|v| v.is_finite()));
+    // The speed limit.
+    let mut more = coarse.to_vec();
+    more.extend(["limits.energy_factor=inf", "limits.max_speed=1.0"]);
+    let mut c = dam(&more);
+    let e = loop {
+        if let Err(e) = c.do_step(c.time(), 0.1) {
+            break e.to_string();
+        }
+        assert!(c.time() < 1.0, "no blow-up by 1 s");
+    };
+    assert!(
+        e.contains("fluid speed (m/s)") && e.contains("particle id"),
+        "{e}"
+    );
+    // Bad limits are refused when the case loads.
+    let o = vec!["limits.max_speed=-1".to_string()];
+    let e = Component::from_file(&case_path("dam_break_2d.toml"), &o)
+        .err()
+        .expect("a negative speed limit is refused")
+        .to_string();
+    assert!(e.contains("max_speed"), "{e}");
+}

@@ -66,6 +66,28 @@ pub enum SolverError {
         /// Particles removed at earlier steps.
         lost: u64,
     },
+    /// A step whose result is unphysical: a fluid speed or the fluid's kinetic energy
+    /// beyond its limit (`Params::limits`), a blow-up. Raised before the step is
+    /// committed, so the state stays that of the step before.
+    #[error(
+        "blow-up at step {step} (t = {time:.6} s): {what} {value:.4e} exceeds its limit {limit:.4e}{}; \
+         the state is that of the step before",
+        particle.map(|i| format!(" (particle id {i})")).unwrap_or_default()
+    )]
+    Unphysical {
+        /// Index of the step that failed.
+        step: u64,
+        /// Simulated time at the start of that step (s).
+        time: f64,
+        /// What grew: "fluid speed (m/s)" or "fluid kinetic energy (J)" ("(J/m)" in 2D).
+        what: &'static str,
+        /// Its value after the step.
+        value: f64,
+        /// Its limit.
+        limit: f64,
+        /// The fastest particle, for a speed.
+        particle: Option<u32>,
+    },
     /// Parameters or initial particles that cannot be simulated.
     #[error("invalid solver setup: {0}")]
     InvalidSetup(String),

@@ -29,7 +29,8 @@ pub mod solver;
 pub use error::SolverError;
 pub use kernel::QuinticSpline;
 pub use params::{
-    Aabb, CgParams, Params, Preconditioner, Scheme, Smagorinsky, SurfaceCriterion, TimeStepping,
+    Aabb, CgParams, Limits, Params, Preconditioner, Scheme, Smagorinsky, SurfaceCriterion,
+    TimeStepping,
 };
 pub use particles::{Kind, Particles, NO_BODY};
 pub use probes::{Probe, ProbeKind};

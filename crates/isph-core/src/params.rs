@@ -193,6 +193,32 @@ pub struct Params<const D: usize> {
     pub eta2_over_h2: f64,
     /// The computational domain; a particle leaving it is an error.
     pub domain: Aabb<D>,
+    /// Past these a step is a blow-up, refused with `SolverError::Unphysical`.
+    pub limits: Limits,
+}
+
+/// The bounds past which a step is taken as a blow-up (`SolverError::Unphysical`):
+/// the step is refused and the state stays that of the step before. Either may be
+/// `f64::INFINITY` (no check).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// Largest fluid particle speed (m/s).
+    pub max_speed: f64,
+    /// Largest fluid kinetic energy as a multiple of the energy the fluid can have:
+    /// its kinetic energy at the start, plus its potential energy at the start above
+    /// the lowest initial fluid particle less d0 (all of it at that level), plus the
+    /// work the moving walls have done on it (dimensionless). Energy conservation
+    /// allows at most 1; a flow that never releases its potential energy stays far
+    /// below.
+    pub energy_factor: f64,
+}
+
+impl Limits {
+    /// No checks.
+    pub const NONE: Self = Self {
+        max_speed: f64::INFINITY,
+        energy_factor: f64::INFINITY,
+    };
 }
 
 impl<const D: usize> Params<D> {
@@ -247,6 +273,14 @@ impl<const D: usize> Params<D> {
             return Err(format!(
                 "the incremental memory fade time must be finite and non-negative, got {fade}"
             ));
+        }
+        for (v, name) in [
+            (self.limits.max_speed, "limits max_speed"),
+            (self.limits.energy_factor, "limits energy_factor"),
+        ] {
+            if v.is_nan() || v <= 0.0 {
+                return Err(format!("{name} must be positive (or infinite), got {v}"));
+            }
         }
         if self.cg.max_iterations == 0 {
             return Err("cg max_iterations must be at least 1".into());

@@ -71,6 +71,9 @@ pub struct State<const D: usize> {
     pub loads: Vec<BodyLoad>,
     /// Fluid particles removed so far because they left the domain (splashes).
     pub n_lost: u64,
+    /// Work the walls have done on the fluid so far (J; J/m in 2D): Σ over steps of
+    /// −Σ_j f_j·u_j Δt with f_j the load on dummy j. For the energy limit.
+    pub wall_work: f64,
 }
 
 /// Hydrodynamic load of the fluid on one solid body (N and N·m; per metre of span in 2D).
@@ -141,6 +144,8 @@ struct Scratch<const D: usize> {
     disp_alpha: Vec<SVector<f64, D>>,
     /// The wall guard's position shift of this step (`Solver::wall_guard`).
     guard_shift: Vec<SVector<f64, D>>,
+    /// This step's body loads, committed with the step.
+    loads: Vec<BodyLoad>,
 }
 
 /// Smallest fraction θ of a particle–air pair that lies in the fluid
@@ -206,6 +211,10 @@ pub struct Solver<const D: usize> {
     /// A site of the initial particle lattice (m): the first fluid particle's initial
     /// position. The air ghosts sit on this lattice (crate::ghosts).
     lattice_origin: SVector<f64, D>,
+    /// The energy the fluid can have from its start (`Limits::energy_factor`), less
+    /// the walls' work: E_k(0) + Σ m (φ(x_i(0)) − φ_floor) over the initial fluid, with
+    /// φ = −g·x and φ_floor the lowest initial fluid φ less |g| d0 (J; J/m in 2D).
+    energy_start: f64,
 }
 
 /// The wall guard's distance to a dummy particle, in units of d0
@@ -288,6 +297,19 @@ impl<const D: usize> Solver<D> {
             .find(|(_, k)| **k == Kind::Fluid)
             .map(|(x, _)| *x)
             .unwrap_or_else(SVector::zeros);
+        // The energy budget of the blow-up check (`Limits::energy_factor`).
+        let phi = |x: &SVector<f64, D>| -params.gravity.dot(x);
+        let fluid = || (0..particles.len()).filter(|&i| particles.kind[i] == Kind::Fluid);
+        let phi_floor = fluid()
+            .map(|i| phi(&particles.pos[i]))
+            .fold(f64::INFINITY, f64::min)
+            - params.gravity.norm() * params.d0;
+        let m = params.mass();
+        let energy_start = fluid()
+            .map(|i| {
+                m * (0.5 * particles.vel[i].norm_squared() + phi(&particles.pos[i]) - phi_floor)
+            })
+            .sum::<f64>();
         let kernel = QuinticSpline::new(params.h, D);
         let rho_ref = lattice_density::<D>(&kernel, params.d0, params.mass());
         let grid = Grid::new(&params.domain, kernel.support());
@@ -302,11 +324,13 @@ impl<const D: usize> Solver<D> {
                 step: 0,
                 nu_t_max: 0.0,
                 n_lost: 0,
+                wall_work: 0.0,
             },
             grid,
             scratch: Scratch::default(),
             times: PhaseTimes::default(),
             lattice_origin,
+            energy_start,
         };
         // Initial sort, neighbours and density, so that t = 0 outputs are meaningful.
         s.sort_and_search()?;
@@ -1229,7 +1253,8 @@ impl<const D: usize> Solver<D> {
         closure: Option<&SurfaceClosure<'_, D>>,
         nu_t: &[f64],
         loads: &mut [BodyLoad],
-    ) {
+    ) -> f64 {
+        let mut power = 0.0;
         let v = params.volume();
         let rho0 = params.rho0;
         let nu = params.nu;
@@ -1266,8 +1291,11 @@ impl<const D: usize> Solver<D> {
                 l.moment[0] += xj[1] * fj[2] - xj[2] * fj[1];
                 l.moment[1] += xj[2] * fj[0] - xj[0] * fj[2];
                 l.moment[2] += xj[0] * fj[1] - xj[1] * fj[0];
+                // The wall's power on the fluid: the reaction −f_j at u_j.
+                power -= (fp + fv).dot(&p.vel[j]);
             }
         }
+        power
     }
 
     /// Prescribe the rigid motion of one body: `f(id, position)` returns the new position
@@ -1517,6 +1545,64 @@ impl<const D: usize> Solver<D> {
         });
     }
 
+    /// The blow-up check (`Params::limits`) on this step's new fluid velocities `vel`
+    /// (positions not yet advanced) against the energy budget `budget` (J): the
+    /// largest speed, then the kinetic energy. Sums run in particle order, so the
+    /// outcome does not depend on the thread count.
+    fn check_limits(
+        params: &Params<D>,
+        p: &Particles<D>,
+        vel: &[SVector<f64, D>],
+        budget: f64,
+        (step, time): (u64, f64),
+    ) -> Result<(), SolverError> {
+        let lim = params.limits;
+        let (mut vmax, mut fastest, mut ek, mut n) = (0.0f64, 0, 0.0, 0usize);
+        for i in 0..p.len() {
+            if p.kind[i] != Kind::Fluid {
+                continue;
+            }
+            let u2 = vel[i].norm_squared();
+            if u2 > vmax {
+                (vmax, fastest) = (u2, i);
+            }
+            ek += u2;
+            n += 1;
+        }
+        let vmax = vmax.sqrt();
+        if vmax > lim.max_speed {
+            return Err(SolverError::Unphysical {
+                step,
+                time,
+                what: "fluid speed (m/s)",
+                value: vmax,
+                limit: lim.max_speed,
+                particle: Some(p.id[fastest]),
+            });
+        }
+        let m = params.mass();
+        let ek = 0.5 * m * ek;
+        // A floor for a fluid with no energy to release (no gravity, at rest): the
+        // kinetic energy of a hundredth of the speed limit.
+        let floor = 0.5 * m * n as f64 * (0.01 * lim.max_speed).powi(2);
+        let limit = lim.energy_factor * budget.max(floor);
+        if ek > limit {
+            return Err(SolverError::Unphysical {
+                step,
+                time,
+                what: if D == 2 {
+                    "fluid kinetic energy (J/m)"
+                } else {
+                    "fluid kinetic energy (J)"
+                },
+                value: ek,
+                limit,
+                particle: None,
+            });
+        }
+        Ok(())
+    }
+
     /// Steps 8–9: corrector u^{n+1} = u* − (Δt/ρ0)∇p (Asai 2012, Eqs. (2.6)/(2.17)),
     /// then x^{n+1} = x^n + Δt u^{n+1}. Commits the step only when everything is finite
     /// and inside the domain. Returns the largest fluid speed.
@@ -1610,14 +1696,28 @@ impl<const D: usize> Solver<D> {
                 &mut sc.guard_shift,
             );
         }
+        let mut wall_work = st.wall_work;
         if !st.loads.is_empty() {
             // The loads take the pressure as the corrector applies it to the velocity
             // (the no-tension clamp with the air ghosts). With the increment that is
             // the divergence part only: its α part moves the particles and leaves
-            // their momentum alone, so no wall takes its push.
+            // their momentum alone, so no wall takes its push. Into scratch, so that a
+            // refused step leaves the last loads.
             let closure = self.params.scheme.air_ghosts().then_some(&closure);
-            Self::body_loads(&self.params, nl, p, pr, closure, &sc.nu_t, &mut st.loads);
+            sc.loads.resize(st.loads.len(), BodyLoad::default());
+            let power = Self::body_loads(&self.params, nl, p, pr, closure, &sc.nu_t, &mut sc.loads);
+            wall_work += power * dt;
         }
+        Self::check_limits(
+            &self.params,
+            p,
+            &sc.vel_new,
+            self.energy_start + wall_work,
+            (st.step, st.time),
+        )?;
+        st.wall_work = wall_work;
+        let nb = st.loads.len();
+        st.loads.copy_from_slice(&sc.loads[..nb]);
         let p = &mut st.particles;
         std::mem::swap(&mut p.vel, &mut sc.vel_new);
         // The pressure kept is the one the corrector applied; with the increment its
@@ -1720,6 +1820,7 @@ mod tests {
                 min: SVector::<f64, 2>::new(-0.1, -0.1),
                 max: SVector::<f64, 2>::new(0.5, 0.5),
             },
+            limits: crate::Limits::NONE,
         };
         Solver::new(params, p).unwrap()
     }

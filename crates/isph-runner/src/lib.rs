@@ -43,7 +43,7 @@ pub enum RunError {
     Restart(#[from] RestartError),
     /// A restart file could not be written; the run stopped there, with its summary and
     /// every row computed so far on disk.
-    #[error("run stopped at t = {time:.6} s: the restart file could not be written: {source}")]
+    #[error("run stopped at t = {time:.6} s: the restart file could not be written")]
     Checkpoint {
         /// Simulated time reached (s).
         time: f64,
@@ -51,7 +51,7 @@ pub enum RunError {
         source: isph_io::IoError,
     },
     /// The run stopped early; what was computed up to `time` is on disk.
-    #[error("run stopped at t = {time:.6} s (probes up to then are in {}): {source}", probes.display())]
+    #[error("run stopped at t = {time:.6} s (probes up to then are in {})", probes.display())]
     Stopped {
         /// Simulated time reached (s).
         time: f64,
