@@ -234,7 +234,16 @@ impl LoadedCase {
             vec_len("constants.gravity", g)?;
         }
         positive("particles.d0", c.particles.d0)?;
-        positive("particles.h_over_d0", c.particles.h_over_d0)?;
+        let h_ratio = c.particles.h_over_d0;
+        if !(MIN_H_OVER_D0..=MAX_H_OVER_D0).contains(&h_ratio) {
+            return Err(self.invalid(
+                "particles.h_over_d0",
+                format!(
+                    "must lie in [{MIN_H_OVER_D0}, {MAX_H_OVER_D0}] (the spec's 1.3; the \
+                     kernel's support 3h must span the lattice), got {h_ratio}"
+                ),
+            ));
+        }
         if c.particles.wall_layers == 0 {
             return Err(self.invalid("particles.wall_layers", "at least one layer is needed"));
         }
@@ -453,9 +462,51 @@ impl LoadedCase {
                 ProbeSpec::Front { .. } => {}
             }
         }
+        if let Some(l) = &c.limits {
+            for (key, v) in [
+                ("limits.max_speed", l.max_speed),
+                ("limits.energy_factor", l.energy_factor),
+            ] {
+                if let Some(v) = v {
+                    if v.is_nan() || v <= 0.0 {
+                        return Err(
+                            self.invalid(key, format!("must be positive (or inf), got {v}"))
+                        );
+                    }
+                }
+            }
+        }
+        // The lattice the case asks for, before anything is allocated: the tank with
+        // its wall layers, at d0 (an upper bound of fluid plus dummies).
+        let d0 = c.particles.d0;
+        let layers = f64::from(c.particles.wall_layers);
+        let n = (0..dim)
+            .map(|k| (c.tank.max[k] - c.tank.min[k]) / d0 + 2.0 * layers + 1.0)
+            .product::<f64>();
+        if n.is_nan() || n > MAX_PARTICLES as f64 {
+            return Err(self.invalid(
+                "particles.d0",
+                format!(
+                    "d0 = {d0} m asks for up to {n:.3e} particles in the tank, more than the \
+                     {MAX_PARTICLES} one run may hold"
+                ),
+            ));
+        }
         Ok(())
     }
 }
+
+/// The smallest `particles.h_over_d0` a case may set (support 3h = 1.5 d0).
+pub const MIN_H_OVER_D0: f64 = 0.5;
+/// The largest `particles.h_over_d0` a case may set (support 3h = 12 d0: about 450
+/// neighbours in 2D, 7 000 in 3D).
+pub const MAX_H_OVER_D0: f64 = 4.0;
+
+/// The most particles (fluid and dummies, by the tank's lattice) a case may ask for:
+/// checked before anything is allocated, so that a mistyped d0 is an error rather than
+/// an out-of-memory abort. 2 × 10⁸ particles need about 400 GiB
+/// ([`estimate_memory_bytes`]).
+pub const MAX_PARTICLES: u64 = 200_000_000;
 
 /// A ROS namespace made absolute as rclcpp and rclpy make a node's: `bar` is `/bar`;
 /// an absolute one is returned as it is. Check the result with [`ros_namespace_ok`].

@@ -368,3 +368,201 @@ fn a_relative_ros_namespace_is_made_absolute() {
     let e = load_str(HYDRO, &[set("bar/2d")]).unwrap_err().to_string();
     assert!(e.contains("plugins.0.namespace"), "{e}");
 }
+
+/// A small deterministic generator (xorshift64*) for the mutation fuzzer.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n.max(1) as u64) as usize
+    }
+}
+
+/// Values and lines a mutation puts into a case.
+const POOL: &[&str] = &[
+    "0",
+    "-1",
+    "1e308",
+    "-1e308",
+    "nan",
+    "inf",
+    "-inf",
+    "1e-300",
+    "\"text\"",
+    "[]",
+    "[1.0]",
+    "[1.0, 2.0, 3.0, 4.0]",
+    "[0.0, 0.0]",
+    "[0.0, 0.0, 0.0]",
+    "true",
+    "{}",
+    "99999999999",
+    "0.5",
+    "\"amg\"",
+    "\"nope\"",
+    "2",
+    "3",
+    "1e-3",
+    "1e-9",
+    "0.02",
+    "-0.0",
+    "\"\"",
+];
+const LINES: &[&str] = &[
+    "unknown = 1",
+    "[weird]",
+    "[[water]]",
+    "[[probes]]",
+    "[[obstacles]]",
+    "[[plugins]]",
+    "[limits]",
+    "d0 = -1",
+    "name = \"\"",
+    "kind = \"pressure\"",
+    "position = [1e9, 0.0]",
+    "min = [0.0, 0.0]",
+    "max = [0.0, 0.0]",
+    "= 3",
+    "\"",
+    "x = [1,",
+];
+
+/// One random mutation of `src`: delete, duplicate or swap lines, give a `key = value`
+/// line another value, insert a line, truncate, or change one character.
+fn mutate(src: &str, r: &mut Rng) -> String {
+    let mut lines: Vec<String> = src.lines().map(str::to_string).collect();
+    let n = lines.len();
+    if n == 0 {
+        return LINES[r.below(LINES.len())].to_string();
+    }
+    match r.below(7) {
+        0 => {
+            lines.remove(r.below(n));
+        }
+        1 => {
+            let k = r.below(n);
+            lines.insert(k, lines[k].clone());
+        }
+        2 => {
+            let (a, b) = (r.below(n), r.below(n));
+            lines.swap(a, b);
+        }
+        3 => {
+            let with_value: Vec<usize> = (0..n).filter(|&k| lines[k].contains('=')).collect();
+            if !with_value.is_empty() {
+                let k = with_value[r.below(with_value.len())];
+                let key = lines[k].split('=').next().unwrap_or("").to_string();
+                lines[k] = format!("{key}= {}", POOL[r.below(POOL.len())]);
+            }
+        }
+        4 => {
+            let k = r.below(n + 1);
+            lines.insert(k, LINES[r.below(LINES.len())].to_string());
+        }
+        5 => {
+            let mut cut = r.below(src.len());
+            while !src.is_char_boundary(cut) {
+                cut -= 1;
+            }
+            return src[..cut].to_string();
+        }
+        _ => {
+            let k = r.below(n);
+            let chars: Vec<char> = lines[k].chars().collect();
+            if !chars.is_empty() {
+                let at = r.below(chars.len());
+                let c = b" =[]{}\",.0123456789-e#xn"[r.below(24)] as char;
+                lines[k] = chars[..at]
+                    .iter()
+                    .chain(std::iter::once(&c))
+                    .chain(&chars[at + 1..])
+                    .collect();
+            }
+        }
+    }
+    lines.join("\n")
+}
+
+/// Mutated shipped cases (issue 33's fuzzing): loading and validating never panics and
+/// every refusal says what is wrong; a case that loads and asks for at most 20 000
+/// particles also builds its particles and its solver without a panic (an error is
+/// fine). Each mutated text gets up to three mutations. `ISPH_FUZZ_CASES` sets the
+/// count per shipped case (300 in CI; docs/reliability.md records longer runs).
+#[test]
+fn mutated_cases_never_panic() {
+    let per_case: usize = std::env::var("ISPH_FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(300);
+    let mut r = Rng(0x9e37_79b9_7f4a_7c15);
+    let (mut loaded, mut built, mut refused) = (0, 0, 0);
+    for src in SHIPPED {
+        for _ in 0..per_case {
+            let mut text = mutate(src, &mut r);
+            for _ in 0..r.below(3) {
+                text = mutate(&text, &mut r);
+            }
+            let outcome = std::panic::catch_unwind(|| -> Result<bool, String> {
+                let c = load_str(&text, &[]).map_err(|e| e.to_string())?;
+                let dim = usize::from(c.dimension);
+                let d0 = c.particles.d0;
+                let n: f64 = (0..dim)
+                    .map(|k| (c.tank.max[k] - c.tank.min[k]) / d0 + 9.0)
+                    .product();
+                if n > 20_000.0 {
+                    return Ok(false);
+                }
+                if dim == 2 {
+                    let s = c.build::<2>().map_err(|e| e.to_string())?;
+                    isph_core::Solver::new(s.params, s.particles).map_err(|e| e.to_string())?;
+                } else {
+                    let s = c.build::<3>().map_err(|e| e.to_string())?;
+                    isph_core::Solver::new(s.params, s.particles).map_err(|e| e.to_string())?;
+                }
+                Ok(true)
+            });
+            match outcome {
+                Err(_) => panic!("a mutated case panicked:\n{text}"),
+                Ok(Err(msg)) => {
+                    refused += 1;
+                    assert!(msg.trim().len() > 10, "an empty refusal for:\n{text}");
+                }
+                Ok(Ok(b)) => {
+                    loaded += 1;
+                    built += usize::from(b);
+                }
+            }
+        }
+    }
+    eprintln!("mutated cases: {loaded} loaded ({built} built), {refused} refused");
+    assert!(refused > 0 && loaded > 0);
+}
+
+/// What the mutation fuzzer found, kept: a tiny h/d0 made the solver allocate a
+/// neighbour grid of ~10¹⁸ cells (a hang in page faults), and a tiny d0 asks for more
+/// particles than memory holds; both are refused when the case loads, naming the key,
+/// and the solver refuses such a grid itself.
+#[test]
+fn fuzz_findings_are_refused_with_their_key() {
+    for (set, key) in [
+        ("particles.h_over_d0=1e-9", "particles.h_over_d0"),
+        ("particles.h_over_d0=40", "particles.h_over_d0"),
+        ("particles.d0=1e-7", "particles.d0"),
+        ("limits.max_speed=0", "limits.max_speed"),
+    ] {
+        let e = load_str(HYDRO, &[set.to_string()]).unwrap_err().to_string();
+        assert!(e.contains(key), "{set}: {e}");
+    }
+    let c = load_str(HYDRO, &["particles.d0=0.02".to_string()]).unwrap();
+    let mut s = c.build::<2>().unwrap();
+    s.params.h = 1e-9;
+    let Err(e) = isph_core::Solver::new(s.params, s.particles) else {
+        panic!("a grid of 1e18 cells was accepted");
+    };
+    assert!(e.to_string().contains("neighbour grid"), "{e}");
+}

@@ -442,9 +442,9 @@ fn a_blow_up_stops_with_what_grew_and_keeps_the_last_good_state() {
     );
     // Bad limits are refused when the case loads.
     let o = vec!["limits.max_speed=-1".to_string()];
-    let e = Component::from_file(&case_path("dam_break_2d.toml"), &o)
-        .err()
-        .expect("a negative speed limit is refused")
-        .to_string();
+    let Err(e) = Component::from_file(&case_path("dam_break_2d.toml"), &o) else {
+        panic!("a negative speed limit was accepted");
+    };
+    let e = e.to_string();
     assert!(e.contains("max_speed"), "{e}");
 }

@@ -12,6 +12,10 @@ use crate::params::Aabb;
 use nalgebra::SVector;
 use rayon::prelude::*;
 
+/// The most cells a neighbour grid may have (2²⁸: 1 GiB of cell offsets); a domain
+/// this many kernel supports across is refused before anything is allocated.
+pub const MAX_CELLS: usize = 1 << 28;
+
 /// A uniform grid of cells covering the domain.
 #[derive(Debug, Clone)]
 pub struct Grid<const D: usize> {
@@ -30,6 +34,7 @@ impl<const D: usize> Grid<D> {
     /// Grid for neighbours within `support` (m) covering `domain`: cells of
     /// `support / 2`.
     pub fn new(domain: &Aabb<D>, support: f64) -> Self {
+        debug_assert!(Self::cells_for(domain, support) <= MAX_CELLS as f64);
         let cell = support / REACH as f64;
         let mut dims = [1usize; D];
         let mut strides = [1usize; D];
@@ -46,6 +51,16 @@ impl<const D: usize> Grid<D> {
             strides,
             cell_start: vec![0; s + 1],
         }
+    }
+
+    /// How many cells [`Grid::new`] would make for `domain` and `support` (in f64, so
+    /// that a huge count does not overflow): checked against [`MAX_CELLS`] before the
+    /// grid is allocated.
+    pub fn cells_for(domain: &Aabb<D>, support: f64) -> f64 {
+        let cell = support / REACH as f64;
+        (0..D)
+            .map(|k| ((domain.max[k] - domain.min[k]) / cell).ceil().max(1.0))
+            .product()
     }
 
     /// Number of cells.

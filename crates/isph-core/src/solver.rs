@@ -312,6 +312,15 @@ impl<const D: usize> Solver<D> {
             .sum::<f64>();
         let kernel = QuinticSpline::new(params.h, D);
         let rho_ref = lattice_density::<D>(&kernel, params.d0, params.mass());
+        let cells = Grid::cells_for(&params.domain, kernel.support());
+        if cells.is_nan() || cells > crate::neighbours::MAX_CELLS as f64 {
+            return Err(SolverError::InvalidSetup(format!(
+                "the neighbour grid would need {cells:.3e} cells (the domain over a kernel \
+                 support of {:.3e} m), more than {}: h too small for the domain",
+                kernel.support(),
+                crate::neighbours::MAX_CELLS
+            )));
+        }
         let grid = Grid::new(&params.domain, kernel.support());
         let mut s = Self {
             params,
