@@ -63,8 +63,9 @@ pub struct LimitsSpec {
     /// the tank).
     pub max_speed: Option<f64>,
     /// Largest fluid kinetic energy as a multiple of what the fluid can have (its
-    /// initial kinetic energy, its initial potential energy above its lowest particle
-    /// less d0, and the walls' work on it) (dimensionless; `inf` for no check).
+    /// initial kinetic energy, its initial potential energy above the lowest particle,
+    /// the tank's bottom dummy layer, less d0, and the walls' work on it)
+    /// (dimensionless; `inf` for no check).
     /// Default 1.25.
     pub energy_factor: Option<f64>,
 }

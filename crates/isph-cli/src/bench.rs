@@ -224,7 +224,7 @@ fn scaling_row<const D: usize>(label: &str, case: &Path, set: &[String], steps: 
 }
 
 /// The cost against N as shipped (issue 32): the standard case's layout
-/// (cases/bench_dam_break_2d.toml) from 6 000 to 200 000 particles, then SPHERIC Test 2
+/// (cases/bench_dam_break_2d.toml) from 6 800 to 174 000 particles, then SPHERIC Test 2
 /// (3D) at d0 = 0.02 and 0.0125 m. A cost that grows as N keeps its µs per
 /// particle-step. The rows run from t = 0 (the column's first steps), one after
 /// another, so the peak memory is the largest so far.

@@ -118,7 +118,7 @@ enum Command {
         #[arg(long)]
         versus_peer: bool,
         /// Instead: the cost against N as shipped (the standard case's layout at d0 from
-        /// 0.02 to 0.0035 m, 6 000 to 200 000 particles, then SPHERIC Test 2 in 3D at
+        /// 0.02 to 0.0035 m, 6 800 to 174 000 particles, then SPHERIC Test 2 in 3D at
         /// d0 = 0.02 and 0.0125 m): µs per particle-step, CG iterations, phase split,
         /// peak memory, `--steps` steps after 5 warm-up steps each.
         #[arg(long)]

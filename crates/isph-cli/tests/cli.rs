@@ -324,6 +324,19 @@ fn a_killed_run_resumes_to_the_straight_runs_files() {
         summary_without_timing(&straight),
         summary_without_timing(&killed)
     );
+    // A fresh run into the folder removes the restart file that no longer describes it.
+    let o = isph()
+        .args(["run", "cases/dam_break_2d.toml", "--out"])
+        .arg(&killed)
+        .args(["--set", "particles.d0=0.02", "--set", "time.end=0.01"])
+        .current_dir(repo())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        !killed.join("restart.isph").exists(),
+        "a stale restart file is left"
+    );
 }
 
 /// `isph run` loads a C plugin from the case's [[plugins]] and from --plugin, and a

@@ -384,19 +384,19 @@ fn losing_all_the_fluid_is_an_error_and_stays_one() {
 }
 
 /// A blow-up is an error that names what grew and when, and leaves the last good
-/// state: the coarse dam break at a fixed Δt = 0.03 s (thirty times its CFL step)
+/// state: the coarse dam break at a fixed Δt = 0.1 s (a hundred times its CFL step)
 /// throws the column with more kinetic energy than its potential energy can give
-/// (measured: 292.8 J/m at 0.2 s against the limit 206.0, 1.25 × the 164.8 J/m the
-/// fluid can have), and the same case with `limits.energy_factor = inf` and a speed
-/// limit of 1 m/s stops on the speed instead. The shipped defaults leave the coarse
-/// dam break at its CFL steps at 0.22 of the speed limit and 0.45 of the energy limit
-/// (docs/reliability.md).
+/// (measured: 407.6 J/m in its second step against the limit 284.5, 1.25 × the 227.6
+/// J/m the fluid can have), and the same case with `limits.energy_factor = inf` and a
+/// speed limit of 1 m/s stops on the speed instead. The shipped defaults leave the
+/// coarse dam break at its CFL steps at 0.22 of the speed limit and 0.33 of the
+/// energy limit (docs/reliability.md).
 #[test]
 fn a_blow_up_stops_with_what_grew_and_keeps_the_last_good_state() {
     let coarse = [
         "particles.d0=0.02",
         "time.stepping=\"fixed\"",
-        "time.dt=0.03",
+        "time.dt=0.1",
     ];
     let mut c = dam(&coarse);
     let (mut last_t, mut last_state) = (c.time(), c.save_state().unwrap());

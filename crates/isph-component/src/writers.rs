@@ -19,10 +19,19 @@ fn due(next: &mut u64, interval: f64, time: f64, end_time: f64) -> bool {
 }
 
 /// The first multiple `k ≥ 1` of `interval` beyond `time` (the writers' `next` once
-/// every row due up to `time` is written; as `due` leaves it).
-fn next_after(interval: f64, time: f64) -> u64 {
+/// every row due up to `time` is written; as `due` leaves it): computed, then moved by
+/// at most a step or two to the exact boundary of the tolerance test.
+pub fn next_after(interval: f64, time: f64) -> u64 {
     let tol = 1e-9 * interval;
-    let mut next = 1;
+    let guess = ((time + tol) / interval).floor();
+    let mut next = if guess.is_finite() && guess >= 0.0 {
+        (guess as u64).saturating_add(1)
+    } else {
+        1
+    };
+    while next > 1 && (next - 1) as f64 * interval > time + tol {
+        next -= 1;
+    }
     while next as f64 * interval <= time + tol {
         next += 1;
     }
@@ -262,8 +271,8 @@ impl Plugin for VtpFrameWriter {
         std::fs::create_dir_all(self.dir.join("frames"))?;
         let path = self.dir.join("frames.pvd");
         if let Some(at) = &self.resume {
-            let t_max = at.time + 1e-9 * self.interval;
-            let pvd = PvdCollection::resume(&path, &at.file, t_max)?;
+            // The recorded text is the collection as it stood at the restart point.
+            let pvd = PvdCollection::resume(&path, &at.file)?;
             pvd.write()?;
             self.pvd = Some(pvd);
             return Ok(());
@@ -286,5 +295,38 @@ impl Plugin for VtpFrameWriter {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::next_after;
+
+    /// `next_after` computes what counting up from 1 gives, also for a tiny interval
+    /// (which the count would take 10¹² steps for) and at the tolerance's edge.
+    #[test]
+    fn next_after_is_the_count_without_counting() {
+        let count = |interval: f64, t: f64| {
+            let tol = 1e-9 * interval;
+            let mut k = 1u64;
+            while k as f64 * interval <= t + tol {
+                k += 1;
+            }
+            k
+        };
+        for interval in [0.005, 0.01, 1.0 / 30.0, 0.1, 0.37] {
+            for j in 0..2000 {
+                let t = j as f64 * 0.001 * 3.7;
+                for t in [t, t + 1e-12, t - 1e-12, (j / 7) as f64 * interval] {
+                    assert_eq!(
+                        next_after(interval, t),
+                        count(interval, t),
+                        "{interval} {t}"
+                    );
+                }
+            }
+        }
+        assert_eq!(next_after(1e-12, 1.0), 1_000_000_000_001);
+        assert_eq!(next_after(0.1, 0.0), 1);
     }
 }

@@ -738,7 +738,8 @@ mod tests {
     /// guess that already meets the tolerance in either, and at an iteration cap.
     #[test]
     fn solve_pair_matches_two_solves_bit_for_bit() {
-        // 100 × 100: level 1 has 2 401 unknowns, so the W-cycle's second visit runs.
+        // 100 × 100: the first coarse level has 2 401 unknowns, so the W-cycle's second
+        // visit runs.
         let n = 100;
         let (start, col, coef, diag, cell) = poisson(n);
         let a = CsrMatrix {

@@ -206,8 +206,8 @@ pub struct Limits {
     pub max_speed: f64,
     /// Largest fluid kinetic energy as a multiple of the energy the fluid can have:
     /// its kinetic energy at the start, plus its potential energy at the start above
-    /// the lowest initial fluid particle less d0 (all of it at that level), plus the
-    /// work the moving walls have done on it (dimensionless). Energy conservation
+    /// the lowest particle (the tank's bottom dummy layer) less d0 (all of it at that
+    /// level), plus the work the moving walls have done on it (dimensionless). Energy conservation
     /// allows at most 1; a flow that never releases its potential energy stays far
     /// below.
     pub energy_factor: f64,

@@ -213,7 +213,8 @@ pub struct Solver<const D: usize> {
     lattice_origin: SVector<f64, D>,
     /// The energy the fluid can have from its start (`Limits::energy_factor`), less
     /// the walls' work: E_k(0) + Σ m (φ(x_i(0)) − φ_floor) over the initial fluid, with
-    /// φ = −g·x and φ_floor the lowest initial fluid φ less |g| d0 (J; J/m in 2D).
+    /// φ = −g·x and φ_floor the lowest initial φ of any particle (the tank's bottom
+    /// dummy layer) less |g| d0 (J; J/m in 2D).
     energy_start: f64,
 }
 
@@ -300,9 +301,9 @@ impl<const D: usize> Solver<D> {
         // The energy budget of the blow-up check (`Limits::energy_factor`).
         let phi = |x: &SVector<f64, D>| -params.gravity.dot(x);
         let fluid = || (0..particles.len()).filter(|&i| particles.kind[i] == Kind::Fluid);
-        let phi_floor = fluid()
-            .map(|i| phi(&particles.pos[i]))
-            .fold(f64::INFINITY, f64::min)
+        // The floor: the lowest particle of all (the tank's bottom wall layer), so that
+        // water that starts above the floor may fall to it.
+        let phi_floor = particles.pos.iter().map(phi).fold(f64::INFINITY, f64::min)
             - params.gravity.norm() * params.d0;
         let m = params.mass();
         let energy_start = fluid()
@@ -1592,8 +1593,14 @@ impl<const D: usize> Solver<D> {
         let m = params.mass();
         let ek = 0.5 * m * ek;
         // A floor for a fluid with no energy to release (no gravity, at rest): the
-        // kinetic energy of a hundredth of the speed limit.
-        let floor = 0.5 * m * n as f64 * (0.01 * lim.max_speed).powi(2);
+        // kinetic energy of a hundredth of the speed limit (of 1 m/s with no speed
+        // limit, so that the energy check stays on).
+        let u_floor = if lim.max_speed.is_finite() {
+            0.01 * lim.max_speed
+        } else {
+            1.0
+        };
+        let floor = 0.5 * m * n as f64 * u_floor * u_floor;
         let limit = lim.energy_factor * budget.max(floor);
         if ek > limit {
             return Err(SolverError::Unphysical {

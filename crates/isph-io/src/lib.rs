@@ -216,9 +216,8 @@ impl PvdCollection {
         }
     }
     /// A collection continuing `text`, the collection file as an earlier run wrote it
-    /// (a resumed run), keeping its frames up to time `t_max` (s). Entries it cannot
-    /// read are an error naming the line.
-    pub fn resume(path: &Path, text: &str, t_max: f64) -> Result<Self, IoError> {
+    /// (a resumed run). Entries it cannot read are an error naming the line.
+    pub fn resume(path: &Path, text: &str) -> Result<Self, IoError> {
         let bad = |line: &str| IoError {
             path: path.to_path_buf(),
             source: std::io::Error::new(
@@ -237,9 +236,7 @@ impl PvdCollection {
                 .and_then(|v| v.parse().ok())
                 .ok_or_else(|| bad(line))?;
             let file = field("file=\"").ok_or_else(|| bad(line))?;
-            if t <= t_max {
-                entries.push((t, file.to_string()));
-            }
+            entries.push((t, file.to_string()));
         }
         Ok(Self {
             path: path.to_path_buf(),

@@ -72,9 +72,10 @@ fn fnv1a(bytes: &[u8]) -> u64 {
 }
 
 impl Checkpoint {
-    /// The file's bytes.
-    pub fn encode(&self) -> Vec<u8> {
-        let json = serde_json::to_vec(&self.record).expect("a record serialises");
+    /// The file's bytes; fails when the record does not serialise (a case folder whose
+    /// path is not UTF-8).
+    pub fn encode(&self) -> Result<Vec<u8>, serde_json::Error> {
+        let json = serde_json::to_vec(&self.record)?;
         let mut b = Vec::with_capacity(json.len() + self.state.len() + 32);
         b.extend_from_slice(MAGIC);
         b.extend_from_slice(&(json.len() as u64).to_le_bytes());
@@ -83,7 +84,7 @@ impl Checkpoint {
         b.extend_from_slice(&self.state);
         let sum = fnv1a(&b);
         b.extend_from_slice(&sum.to_le_bytes());
-        b
+        Ok(b)
     }
 
     /// Read bytes from [`Checkpoint::encode`]; `path` names them in the error.
@@ -126,7 +127,12 @@ impl Checkpoint {
 
     /// Write to `dir`/[`FILE`] (beside it, then renamed).
     pub fn write(&self, dir: &Path) -> Result<(), isph_io::IoError> {
-        isph_io::write_replacing(&dir.join(FILE), &self.encode())
+        let path = dir.join(FILE);
+        let bytes = self.encode().map_err(|e| isph_io::IoError {
+            path: path.clone(),
+            source: std::io::Error::other(e),
+        })?;
+        isph_io::write_replacing(&path, &bytes)
     }
 
     /// Read `dir`/[`FILE`].
@@ -167,7 +173,7 @@ mod tests {
     #[test]
     fn a_restart_file_reads_back_and_a_damaged_one_is_refused() {
         let c = sample();
-        let b = c.encode();
+        let b = c.encode().unwrap();
         let p = Path::new("restart.isph");
         assert_eq!(Checkpoint::decode(&b, p).unwrap(), c);
         // Every truncation and every flipped byte is refused with a message.

@@ -206,6 +206,14 @@ pub fn run_with(
         path: restart_file.clone(),
         why: why.to_string(),
     };
+    if resume.is_none() && restart_file.exists() {
+        // A fresh run into a folder that holds another run's restart file: it no
+        // longer describes the folder's files.
+        std::fs::remove_file(&restart_file).map_err(|source| RunError::Output {
+            path: restart_file.clone(),
+            source,
+        })?;
+    }
     if let Some(c) = resume {
         let r = &c.record;
         let at = |file| ResumeAt { time: r.time, file };
@@ -253,13 +261,22 @@ pub fn run_with(
             comp.add_plugin(Box::new(VtpFrameWriter::new(out.to_path_buf(), f)))?;
         }
     }
-    comp.initialize()?;
     let mut stats = Stats::default();
     let (mut wall_before, mut phase_before) = (0.0, [0.0; 4]);
     if let Some(c) = resume {
+        // Restored before the writers' initialize cuts their files back, so that a
+        // state that does not restore leaves the folder as it was.
         comp.restore_state(&c.state)
             .map_err(|e| refused(&format!("its state does not restore: {e}")))?;
         let r = &c.record;
+        if comp.time() != r.time {
+            return Err(refused(&format!(
+                "its record is at t = {} s, its state at t = {} s",
+                r.time,
+                comp.time()
+            ))
+            .into());
+        }
         stats = Stats {
             steps: r.steps,
             cg_total: r.cg_total,
@@ -268,6 +285,7 @@ pub fn run_with(
         wall_before = r.wall_time_s;
         phase_before = r.phase_seconds;
     }
+    comp.initialize()?;
     let mut next_ckpt = ckpt_dt.map(|ci| next_multiple(ci, comp.time()));
     let (n_fluid, n_wall) = comp.particle_counts();
     let end = case.time.end;
@@ -313,7 +331,13 @@ pub fn run_with(
         if let (Some(ci), Some(k)) = (ckpt_dt, next_ckpt) {
             if t >= k as f64 * ci - 1e-9 * ci {
                 let pt = comp.phase_times();
-                let len = |name: &str| std::fs::metadata(out.join(name)).map(|m| m.len());
+                // Synced before the restart file that records their lengths is, so that
+                // the lengths hold after a power cut too.
+                let len = |name: &str| {
+                    let f = std::fs::File::open(out.join(name))?;
+                    f.sync_all()?;
+                    f.metadata().map(|m| m.len())
+                };
                 let rec = (|| -> std::io::Result<Record> {
                     Ok(Record {
                         case: toml::to_string(&case.case).map_err(std::io::Error::other)?,
@@ -423,14 +447,10 @@ pub fn run_with(
     Ok(summary)
 }
 
-/// The first multiple k ≥ 1 of `interval` beyond `t` (with the writers' tolerance).
+/// The first multiple k ≥ 1 of `interval` beyond `t` (with the writers' tolerance),
+/// as `isph_component::writers` counts them.
 fn next_multiple(interval: f64, t: f64) -> u64 {
-    let tol = 1e-9 * interval;
-    let mut k = 1;
-    while k as f64 * interval <= t + tol {
-        k += 1;
-    }
-    k
+    isph_component::writers::next_after(interval, t)
 }
 
 fn add4(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
