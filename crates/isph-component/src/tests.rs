@@ -448,3 +448,24 @@ fn a_blow_up_stops_with_what_grew_and_keeps_the_last_good_state() {
     let e = e.to_string();
     assert!(e.contains("max_speed"), "{e}");
 }
+
+/// Several components in one process share nothing (issue 33's load check): eight
+/// coarse dam breaks stepped at once on eight threads (over the same rayon pool) give
+/// the outputs and state of one stepped alone, bit for bit.
+#[test]
+fn eight_components_on_eight_threads_equal_one_alone() {
+    let run = || {
+        let mut c = dam(&["particles.d0=0.02"]);
+        for _ in 0..40 {
+            c.do_step(c.time(), 0.005).unwrap();
+        }
+        (c.outputs().clone(), c.save_state().unwrap())
+    };
+    let alone = run();
+    let threads: Vec<_> = (0..8).map(|_| std::thread::spawn(run)).collect();
+    for (k, t) in threads.into_iter().enumerate() {
+        let (outputs, state) = t.join().expect("a component's thread panicked");
+        assert!(outputs == alone.0, "component {k}: outputs differ");
+        assert!(state == alone.1, "component {k}: state differs");
+    }
+}
