@@ -14,6 +14,26 @@ fn peak_rss_mib() -> Option<f64> {
     Some(kb / 1024.0)
 }
 
+/// [`peak_rss_mib`] for a line of figures.
+fn peak_rss_text() -> String {
+    peak_rss_mib()
+        .map(|m| format!("{m:.0} MiB"))
+        .unwrap_or_else(|| "n/a".into())
+}
+
+/// `steps` steps of `solver` without an external Δt limit: (wall s, CG iterations,
+/// simulated s).
+fn timed_steps<const D: usize>(solver: &mut Solver<D>, steps: u64) -> Result<(f64, usize, f64)> {
+    let (mut cg, mut sim) = (0usize, 0.0);
+    let started = Instant::now();
+    for _ in 0..steps {
+        let r = solver.step(f64::INFINITY)?;
+        cg += r.cg_iterations;
+        sim += r.dt;
+    }
+    Ok((started.elapsed().as_secs_f64(), cg, sim))
+}
+
 fn one<const D: usize>(label: &str, case: &isph_case::LoadedCase, steps: u64) -> Result<()> {
     let setup = case.build::<D>()?;
     let n = setup.particles.len();
@@ -23,14 +43,8 @@ fn one<const D: usize>(label: &str, case: &isph_case::LoadedCase, steps: u64) ->
         solver.step(f64::INFINITY)?;
     }
     let t0 = solver.phase_times();
-    let mut cg = 0usize;
-    let started = Instant::now();
-    for _ in 0..steps {
-        cg += solver.step(f64::INFINITY)?.cg_iterations;
-    }
-    let wall = started.elapsed().as_secs_f64();
-    let t1 = solver.phase_times();
-    let ph = t1.shares_since(&t0);
+    let (wall, cg, _) = timed_steps(&mut solver, steps)?;
+    let ph = solver.phase_times().shares_since(&t0);
     println!(
         "{label:<34} N = {n:>8}  {:>10.3e} particle-steps/s  CG {:>6.1} it/step  \
          split: neighbours {:>4.1}% assembly {:>4.1}% cg {:>4.1}% other {:>4.1}%  peak RSS {}",
@@ -40,9 +54,7 @@ fn one<const D: usize>(label: &str, case: &isph_case::LoadedCase, steps: u64) ->
         ph[1],
         ph[2],
         ph[3],
-        peak_rss_mib()
-            .map(|m| format!("{m:.0} MiB"))
-            .unwrap_or_else(|| "n/a".into()),
+        peak_rss_text(),
     );
     Ok(())
 }
@@ -129,17 +141,9 @@ fn compare<const D: usize>(
         let setup = lc.build::<D>()?;
         let n = setup.particles.len();
         let mut solver = Solver::new(setup.params.clone(), setup.particles)?;
-        let (mut cg, mut sim) = (0usize, 0.0);
         let t0 = solver.phase_times();
-        let started = Instant::now();
-        for _ in 0..steps {
-            let r = solver.step(f64::INFINITY)?;
-            cg += r.cg_iterations;
-            sim += r.dt;
-        }
-        let wall = started.elapsed().as_secs_f64();
-        let t1 = solver.phase_times();
-        let ph = t1.shares_since(&t0);
+        let (wall, cg, sim) = timed_steps(&mut solver, steps)?;
+        let ph = solver.phase_times().shares_since(&t0);
         let per_sim_s = wall / sim;
         let ratio = base.map(|b: f64| b / per_sim_s).unwrap_or(1.0);
         base.get_or_insert(per_sim_s);
@@ -156,9 +160,7 @@ fn compare<const D: usize>(
             ph[2],
             ph[3],
             bytes / spmv / 1e9,
-            peak_rss_mib()
-                .map(|m| format!("{m:.0} MiB"))
-                .unwrap_or_else(|| "n/a".into())
+            peak_rss_text()
         );
     }
     // After the runs, so that its buffers do not count in their peak memory.
@@ -193,14 +195,7 @@ fn scaling_row<const D: usize>(label: &str, case: &Path, set: &[String], steps: 
         solver.step(f64::INFINITY)?;
     }
     let t0 = solver.phase_times();
-    let (mut cg, mut sim) = (0usize, 0.0);
-    let started = Instant::now();
-    for _ in 0..steps {
-        let r = solver.step(f64::INFINITY)?;
-        cg += r.cg_iterations;
-        sim += r.dt;
-    }
-    let wall = started.elapsed().as_secs_f64();
+    let (wall, cg, sim) = timed_steps(&mut solver, steps)?;
     let t1 = solver.phase_times();
     let ms = |a: f64, b: f64| 1e3 * (a - b) / steps as f64;
     println!(
@@ -216,9 +211,7 @@ fn scaling_row<const D: usize>(label: &str, case: &Path, set: &[String], steps: 
         cg as f64 / steps as f64,
         solver.n_pairs() as f64 / n as f64,
         sim / steps as f64,
-        peak_rss_mib()
-            .map(|m| format!("{m:.0} MiB"))
-            .unwrap_or_else(|| "n/a".into()),
+        peak_rss_text(),
     );
     Ok(())
 }
@@ -322,9 +315,7 @@ pub fn versus_peer(cases: &Path, threads: usize, peer: &Path, work: &Path) -> Re
         ms(t1.other, t0.other),
         cg as f64 / steps as f64,
         solver.state().n_lost,
-        peak_rss_mib()
-            .map(|m| format!("{m:.0} MiB"))
-            .unwrap_or_else(|| "n/a".into()),
+        peak_rss_text(),
     );
     if !peer.exists() {
         anyhow::bail!(

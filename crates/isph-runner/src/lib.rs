@@ -9,7 +9,9 @@ pub mod checkpoint;
 use checkpoint::{Checkpoint, Record, RestartError};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use isph_case::LoadedCase;
-use isph_component::writers::{LoadsCsvWriter, ProbeCsvWriter, ResumeAt, VtpFrameWriter};
+use isph_component::writers::{
+    next_after, LoadsCsvWriter, ProbeCsvWriter, ResumeAt, VtpFrameWriter,
+};
 use isph_component::{Component, ComponentError, PluginFactory};
 use isph_io::{ProbeInfo, Summary};
 use std::path::{Path, PathBuf};
@@ -128,16 +130,7 @@ pub struct RunOptions {
     pub resume: Option<Checkpoint>,
 }
 
-/// Run a loaded case to its end time through the component, with the probe-CSV and
-/// VTK-frame writers as plugins after the case's own `[[plugins]]` (those of a kind
-/// the component does not build itself come from `factories`), writing
-/// `out/probes.csv`, `out/loads.csv` (when the case has bodies), `out/summary.json` and
-/// the frames. The component couples at every
-/// probe and frame time. `threads` is only recorded in the summary: the caller
-/// installs the thread pool.
-///
-/// A run that stops early still writes its summary (with the error) and keeps the
-/// probes written so far.
+/// [`run_with`] without restart files.
 pub fn run(
     case: &LoadedCase,
     case_dir: Option<&Path>,
@@ -166,12 +159,20 @@ pub fn resumed_case(c: &Checkpoint, dir: &Path) -> Result<LoadedCase, RestartErr
     })
 }
 
-/// [`run`] with restart files written and read (`opts`): `isph run
-/// --checkpoint-interval S` and `isph run --resume DIR`. A resumed run continues bit
-/// for bit as the straight run would have (`Component::restore_state`), so its
-/// probes.csv, loads.csv, frames and summary (but its wall times) equal a straight
-/// run's.
-#[allow(clippy::too_many_lines)]
+/// Run a loaded case to its end time through the component, with the probe-CSV and
+/// VTK-frame writers as plugins after the case's own `[[plugins]]` (those of a kind
+/// the component does not build itself come from `factories`), writing
+/// `out/probes.csv`, `out/loads.csv` (when the case has bodies), `out/summary.json` and
+/// the frames. The component couples at every probe and frame time. `threads` is only
+/// recorded in the summary: the caller installs the thread pool.
+///
+/// A run that stops early still writes its summary (with the error) and keeps the
+/// probes written so far.
+///
+/// Restart files are written and read as `opts` says (`isph run --checkpoint-interval
+/// S`, `isph run --resume DIR`). A resumed run continues bit for bit as the straight
+/// run would have (`Component::restore_state`), so its probes.csv, loads.csv, frames
+/// and summary (but its wall times) equal a straight run's.
 pub fn run_with(
     case: &LoadedCase,
     case_dir: Option<&Path>,
@@ -286,7 +287,7 @@ pub fn run_with(
         phase_before = r.phase_seconds;
     }
     comp.initialize()?;
-    let mut next_ckpt = ckpt_dt.map(|ci| next_multiple(ci, comp.time()));
+    let mut next_ckpt = ckpt_dt.map(|ci| next_after(ci, comp.time()));
     let (n_fluid, n_wall) = comp.particle_counts();
     let end = case.time.end;
     let tol = 1e-9 * probe_dt.min(frame_dt.unwrap_or(f64::INFINITY));
@@ -330,16 +331,15 @@ pub fn run_with(
         let t = comp.time();
         if let (Some(ci), Some(k)) = (ckpt_dt, next_ckpt) {
             if t >= k as f64 * ci - 1e-9 * ci {
-                let pt = comp.phase_times();
-                // Synced before the restart file that records their lengths is, so that
-                // the lengths hold after a power cut too.
+                // The CSVs are synced before the restart file that records their
+                // lengths is, so that the lengths hold after a power cut too.
                 let len = |name: &str| {
                     let f = std::fs::File::open(out.join(name))?;
                     f.sync_all()?;
                     f.metadata().map(|m| m.len())
                 };
-                let rec = (|| -> std::io::Result<Record> {
-                    Ok(Record {
+                let checkpoint = (|| -> std::io::Result<Checkpoint> {
+                    let record = Record {
                         case: toml::to_string(&case.case).map_err(std::io::Error::other)?,
                         case_dir: case_dir.map(Path::to_path_buf),
                         checkpoint_interval: ci,
@@ -348,40 +348,27 @@ pub fn run_with(
                         cg_total: stats.cg_total,
                         cg_max: stats.cg_max,
                         wall_time_s: wall_before + started.elapsed().as_secs_f64(),
-                        phase_seconds: add4(
-                            phase_before,
-                            [pt.neighbours, pt.assembly, pt.cg, pt.other],
-                        ),
+                        phase_seconds: add_phases(phase_before, &comp.phase_times()),
                         probes_len: len("probes.csv")?,
-                        loads_len: if has_bodies {
-                            Some(len("loads.csv")?)
-                        } else {
-                            None
-                        },
-                        frames_pvd: if frame_dt.is_some() {
-                            Some(std::fs::read_to_string(out.join("frames.pvd"))?)
-                        } else {
-                            None
-                        },
-                    })
+                        loads_len: has_bodies.then(|| len("loads.csv")).transpose()?,
+                        frames_pvd: frame_dt
+                            .map(|_| std::fs::read_to_string(out.join("frames.pvd")))
+                            .transpose()?,
+                    };
+                    let state = comp.save_state().map_err(std::io::Error::other)?;
+                    Ok(Checkpoint { record, state })
                 })();
-                let written = rec
+                let written = checkpoint
                     .map_err(|source| isph_io::IoError {
                         path: restart_file.clone(),
                         source,
                     })
-                    .and_then(|record| {
-                        let state = comp.save_state().map_err(|e| isph_io::IoError {
-                            path: restart_file.clone(),
-                            source: std::io::Error::other(e.to_string()),
-                        })?;
-                        Checkpoint { record, state }.write(out)
-                    });
+                    .and_then(|c| c.write(out));
                 if let Err(e) = written {
                     ckpt_error = Some(e);
                     break;
                 }
-                next_ckpt = Some(next_multiple(ci, t));
+                next_ckpt = Some(next_after(ci, t));
             }
         }
         let el = started.elapsed().as_secs_f64().max(1e-9);
@@ -412,7 +399,7 @@ pub fn run_with(
         cg_iterations_mean: stats.cg_total as f64 / stats.steps.max(1) as f64,
         cg_iterations_max: stats.cg_max,
         particle_steps_per_second: (n_fluid + n_wall) as f64 * stats.steps as f64 / wall.max(1e-9),
-        phase_seconds: add4(phase_before, [pt.neighbours, pt.assembly, pt.cg, pt.other]),
+        phase_seconds: add_phases(phase_before, &pt),
         threads,
         n_lost: comp.lost_particles(),
         probes: comp
@@ -447,12 +434,8 @@ pub fn run_with(
     Ok(summary)
 }
 
-/// The first multiple k ≥ 1 of `interval` beyond `t` (with the writers' tolerance),
-/// as `isph_component::writers` counts them.
-fn next_multiple(interval: f64, t: f64) -> u64 {
-    isph_component::writers::next_after(interval, t)
-}
-
-fn add4(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3]]
+/// `before` (s per phase: neighbours, assembly, CG, other) plus the phase times `pt`.
+fn add_phases(before: [f64; 4], pt: &isph_core::PhaseTimes) -> [f64; 4] {
+    let now = [pt.neighbours, pt.assembly, pt.cg, pt.other];
+    std::array::from_fn(|k| before[k] + now[k])
 }
