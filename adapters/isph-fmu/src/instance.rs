@@ -44,6 +44,12 @@ pub struct Failure {
     pub message: String,
 }
 
+impl From<isph_component::ffi::FfiError> for Failure {
+    fn from(e: isph_component::ffi::FfiError) -> Self {
+        err(e.to_string())
+    }
+}
+
 fn err(message: impl Into<String>) -> Failure {
     Failure {
         status: status::ERROR,

@@ -16,8 +16,8 @@ pub mod model;
 mod unsupported;
 
 use instance::{status, Failure, Instance, SavedState};
-use std::ffi::{c_char, c_void, CStr, CString};
-use std::panic::{catch_unwind, AssertUnwindSafe};
+use isph_component::ffi;
+use std::ffi::{c_char, c_void, CString};
 use std::path::PathBuf;
 
 /// fmi3Status as returned over the C ABI.
@@ -106,19 +106,13 @@ where
     let Some(h) = (unsafe { handle(instance) }) else {
         return status::ERROR;
     };
-    let r = catch_unwind(AssertUnwindSafe(|| f(&mut h.inst)));
-    match r {
+    match ffi::catch(|| f(&mut h.inst)) {
         Ok(Ok(s)) => s,
         Ok(Err(e)) => {
             h.log(e.status, &format!("{call}: {}", e.message));
             e.status
         }
-        Err(p) => {
-            let m = p
-                .downcast_ref::<String>()
-                .cloned()
-                .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
-                .unwrap_or_else(|| "panic".into());
+        Err(m) => {
             h.log(status::FATAL, &format!("{call}: internal error: {m}"));
             status::FATAL
         }
@@ -130,17 +124,8 @@ where
 /// # Safety
 /// `p` is null or points at `n` valid elements.
 unsafe fn slice<'a, T>(p: *const T, n: usize) -> Result<&'a [T], Failure> {
-    if n == 0 {
-        return Ok(&[]);
-    }
-    if p.is_null() {
-        return Err(Failure {
-            status: status::ERROR,
-            message: "null array with a non-zero length".into(),
-        });
-    }
-    // SAFETY: non-null and `n` elements by the contract.
-    Ok(unsafe { std::slice::from_raw_parts(p, n) })
+    // SAFETY: forwarded contract.
+    Ok(unsafe { ffi::slice(p, n, "array") }?)
 }
 
 /// As [`slice`], mutable.
@@ -148,17 +133,8 @@ unsafe fn slice<'a, T>(p: *const T, n: usize) -> Result<&'a [T], Failure> {
 /// # Safety
 /// `p` is null or points at `n` writable elements.
 unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Result<&'a mut [T], Failure> {
-    if n == 0 {
-        return Ok(&mut []);
-    }
-    if p.is_null() {
-        return Err(Failure {
-            status: status::ERROR,
-            message: "null array with a non-zero length".into(),
-        });
-    }
-    // SAFETY: non-null and `n` writable elements by the contract.
-    Ok(unsafe { std::slice::from_raw_parts_mut(p, n) })
+    // SAFETY: forwarded contract.
+    Ok(unsafe { ffi::slice_mut(p, n, "array") }?)
 }
 
 fn same_len(n_vr: usize, n_v: usize) -> Result<(), Failure> {
@@ -217,11 +193,9 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
     log_message: LogCallback,
     _intermediate_update: *const c_void,
 ) -> *mut c_void {
-    let r = catch_unwind(AssertUnwindSafe(|| {
+    let r = ffi::catch(|| {
         // SAFETY: NUL-terminated or null by the contract.
-        let s = |p: *const c_char| -> Option<String> {
-            (!p.is_null()).then(|| unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
-        };
+        let s = |p: *const c_char| -> Option<String> { unsafe { ffi::c_str_lossy(p) } };
         let name = s(instance_name).unwrap_or_else(|| "isph".into());
         let fail = |m: String| {
             send_log(
@@ -253,7 +227,7 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
             })) as *mut c_void,
             Err(m) => fail(m),
         }
-    }));
+    });
     r.unwrap_or(std::ptr::null_mut())
 }
 
@@ -299,7 +273,7 @@ pub unsafe extern "C" fn fmi3FreeInstance(instance: *mut c_void) {
         // SAFETY: created by Box::into_raw in fmi3InstantiateCoSimulation.
         let mut h = unsafe { Box::from_raw(instance as *mut Handle) };
         h.magic = 0;
-        let _ = catch_unwind(AssertUnwindSafe(move || drop(h)));
+        let _ = ffi::catch(move || drop(h));
     }
 }
 
@@ -514,14 +488,11 @@ pub unsafe extern "C" fn fmi3SetString(
             let v = slice(values, n_values)?;
             let mut s = Vec::with_capacity(v.len());
             for &p in v {
-                if p.is_null() {
-                    return Err(Failure {
-                        status: status::ERROR,
-                        message: "null string".into(),
-                    });
-                }
-                // SAFETY: non-null and NUL-terminated by the contract.
-                s.push(CStr::from_ptr(p).to_string_lossy().into_owned());
+                // SAFETY: null or NUL-terminated by the contract.
+                s.push(ffi::c_str_lossy(p).ok_or_else(|| Failure {
+                    status: status::ERROR,
+                    message: "null string".into(),
+                })?);
             }
             i.set_str(vr, &s).map(|_| status::OK)
         })
@@ -545,11 +516,7 @@ pub unsafe extern "C" fn fmi3DoStep(
 ) -> Fmi3Status {
     // SAFETY: contract of this function; each out-pointer is checked for null.
     unsafe {
-        let put = |p: *mut bool, v: bool| {
-            if !p.is_null() {
-                *p = v;
-            }
-        };
+        let put = |p: *mut bool, v: bool| ffi::put_optional(p, v);
         put(event_handling_needed, false);
         put(early_return, false);
         put(terminate_simulation, false);
@@ -559,9 +526,7 @@ pub unsafe extern "C" fn fmi3DoStep(
                 Ok(d) => (status::OK, d.time, d.terminate),
                 Err(f) => (f.status, current_communication_point, false),
             };
-            if !last_successful_time.is_null() {
-                *last_successful_time = t;
-            }
+            ffi::put_optional(last_successful_time, t);
             put(terminate_simulation, term);
             r.map(|_| st)
         })
@@ -654,13 +619,17 @@ pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
     // SAFETY: contract of this function.
     unsafe {
         with(instance, "fmi3SerializedFMUStateSize", |_| {
-            if state.is_null() || size.is_null() {
+            if state.is_null() {
                 return Err(Failure {
                     status: status::ERROR,
-                    message: "null FMUState or size pointer".into(),
+                    message: "null FMUState".into(),
                 });
             }
-            *size = (*(state as *const SavedState)).to_bytes().len();
+            ffi::put(
+                size,
+                (*(state as *const SavedState)).to_bytes().len(),
+                "size",
+            )?;
             Ok(status::OK)
         })
     }

@@ -32,7 +32,7 @@ fn fmpy_validate_finds_no_problems() {
 }
 
 #[test]
-fn fmpy_simulate_gives_the_cli_corner_pressure() {
+fn fmpy_simulate_gives_the_cli_corner_pressure_bit_for_bit() {
     let Some(p) = python() else { return };
     let fmu = bundle("cases/dam_break_2d.toml", "simulate_dam");
     let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("fmu_simulate");
@@ -98,10 +98,9 @@ fn fmpy_simulate_gives_the_cli_corner_pressure() {
         rows.len()
     );
     assert!(max_p > 100.0, "the surge reaches the corner in 0.5 s");
-    assert!(
-        max_diff <= 1e-9 * max_p,
-        "corner pressure differs by {max_diff} Pa"
-    );
+    // Bit for bit: FMPy's master clock and the runner's output times differ in their
+    // last bits, and both snap to the case's time grid (issue 33).
+    assert!(max_diff == 0.0, "corner pressure differs by {max_diff} Pa");
 }
 
 fn check(args: &[&str]) {

@@ -9,9 +9,9 @@
 //!   used concurrently from different threads.
 #![allow(clippy::missing_safety_doc)]
 
+use isph_component::ffi::{self, FfiError};
 use isph_component::{Component, ComponentError, RigidMotion};
-use std::ffi::{c_char, CStr, CString};
-use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::ffi::{c_char, CString};
 use std::path::Path;
 
 /// ABI version: bumped on any incompatible change of this header.
@@ -156,16 +156,6 @@ fn set_error(h: &IsphComponent, msg: String) {
     *h.last_error.borrow_mut() = CString::new(msg.replace('\0', " ")).unwrap_or_default();
 }
 
-fn panic_text(p: Box<dyn std::any::Any + Send>) -> String {
-    if let Some(s) = p.downcast_ref::<&str>() {
-        format!("panic: {s}")
-    } else if let Some(s) = p.downcast_ref::<String>() {
-        format!("panic: {s}")
-    } else {
-        "panic".into()
-    }
-}
-
 /// Run `f` on the component of a handle: checks the handle, catches panics, records the
 /// error text.
 unsafe fn with_component(
@@ -178,10 +168,10 @@ unsafe fn with_component(
     // SAFETY: a non-null handle comes from isph_component_new_* and is not yet freed
     // (documented precondition); one thread uses it at a time.
     let h = unsafe { &mut *h };
-    let r = catch_unwind(AssertUnwindSafe(|| match h.inner.as_mut() {
+    let r = ffi::catch(|| match h.inner.as_mut() {
         Some(c) => f(c),
         None => Err(not_created()),
-    }));
+    });
     settle(h, r)
 }
 
@@ -197,10 +187,10 @@ unsafe fn read_component(
     // SAFETY: a non-null handle comes from isph_component_new_* and is not yet freed
     // (documented precondition); one thread uses it at a time; read only.
     let h = unsafe { &*h };
-    let r = catch_unwind(AssertUnwindSafe(|| match h.inner.as_ref() {
+    let r = ffi::catch(|| match h.inner.as_ref() {
         Some(c) => f(c),
         None => Err(not_created()),
-    }));
+    });
     settle(h, r)
 }
 
@@ -214,10 +204,7 @@ fn not_created() -> (IsphStatus, String) {
 
 /// A call's status from its outcome, recording the error text (or the panic's) in the
 /// handle.
-fn settle(
-    h: &IsphComponent,
-    r: std::thread::Result<Result<(), (IsphStatus, String)>>,
-) -> IsphStatus {
+fn settle(h: &IsphComponent, r: Result<Result<(), (IsphStatus, String)>, String>) -> IsphStatus {
     match r {
         Ok(Ok(())) => IsphStatus::Ok,
         Ok(Err((s, msg))) => {
@@ -225,7 +212,7 @@ fn settle(
             s
         }
         Err(p) => {
-            set_error(h, panic_text(p));
+            set_error(h, format!("panic: {p}"));
             IsphStatus::Panic
         }
     }
@@ -236,27 +223,28 @@ fn err(e: ComponentError) -> (IsphStatus, String) {
 }
 
 fn null(what: &str) -> (IsphStatus, String) {
-    (IsphStatus::NullPointer, format!("`{what}` is NULL"))
+    ffi_err(FfiError::Null(what.into()))
+}
+
+/// The status and text of a pointer or buffer argument gone wrong.
+fn ffi_err(e: FfiError) -> (IsphStatus, String) {
+    let s = match e {
+        FfiError::Null(_) => IsphStatus::NullPointer,
+        FfiError::InvalidUtf8(_) => IsphStatus::InvalidUtf8,
+        FfiError::BufferTooShort { .. } => IsphStatus::BufferTooShort,
+    };
+    (s, e.to_string())
 }
 
 /// Write `v` to a caller's out-parameter, NULL-checked.
 unsafe fn put<T>(out: *mut T, v: T) -> Result<(), (IsphStatus, String)> {
-    if out.is_null() {
-        return Err(null("out"));
-    }
-    // SAFETY: non-null out-parameter supplied by the caller (documented precondition).
-    unsafe { *out = v };
-    Ok(())
+    // SAFETY: forwarded precondition (NULL or a writable T).
+    unsafe { ffi::put(out, v, "out") }.map_err(ffi_err)
 }
 
 unsafe fn c_str<'a>(p: *const c_char, what: &str) -> Result<&'a str, (IsphStatus, String)> {
-    if p.is_null() {
-        return Err(null(what));
-    }
-    // SAFETY: non-null, NUL-terminated by the documented precondition.
-    unsafe { CStr::from_ptr(p) }
-        .to_str()
-        .map_err(|_| (IsphStatus::InvalidUtf8, format!("`{what}` is not UTF-8")))
+    // SAFETY: forwarded precondition (NULL or NUL-terminated).
+    unsafe { ffi::c_str(p, what) }.map_err(ffi_err)
 }
 
 /// Copy `src` into a caller buffer of `len` elements; report `needed`. A NULL `buf`
@@ -267,25 +255,8 @@ unsafe fn copy_out<T: Copy>(
     len: usize,
     needed: *mut usize,
 ) -> Result<(), (IsphStatus, String)> {
-    if !needed.is_null() {
-        // SAFETY: non-null out-parameter supplied by the caller.
-        unsafe { *needed = src.len() };
-    }
-    if src.is_empty() || (buf.is_null() && len == 0) {
-        return Ok(());
-    }
-    if buf.is_null() {
-        return Err(null("buf"));
-    }
-    if len < src.len() {
-        return Err((
-            IsphStatus::BufferTooShort,
-            format!("buffer holds {len}, {} needed", src.len()),
-        ));
-    }
-    // SAFETY: buf is non-null and holds at least src.len() elements (len checked).
-    unsafe { std::ptr::copy_nonoverlapping(src.as_ptr(), buf, src.len()) };
-    Ok(())
+    // SAFETY: forwarded precondition (buffers NULL or of their lengths).
+    unsafe { ffi::copy_out(src, buf, len, needed) }.map_err(ffi_err)
 }
 
 /// The ABI version (`ISPH_ABI_VERSION` of the library actually loaded).
@@ -307,10 +278,8 @@ pub unsafe extern "C" fn isph_version(major: *mut u32, minor: *mut u32, patch: *
         (minor, ISPH_VERSION_MINOR),
         (patch, ISPH_VERSION_PATCH),
     ] {
-        if !p.is_null() {
-            // SAFETY: non-null out-parameter supplied by the caller.
-            unsafe { *p = v };
-        }
+        // SAFETY: NULL or an out-parameter supplied by the caller.
+        unsafe { ffi::put_optional(p, v) };
     }
 }
 
@@ -321,11 +290,10 @@ unsafe fn new_with(
     if out.is_null() {
         return IsphStatus::NullPointer;
     }
-    let r = catch_unwind(AssertUnwindSafe(make));
-    let (inner, status, msg) = match r {
+    let (inner, status, msg) = match ffi::catch(make) {
         Ok(Ok(c)) => (Some(c), IsphStatus::Ok, String::new()),
         Ok(Err((s, m))) => (None, s, m),
-        Err(p) => (None, IsphStatus::Panic, panic_text(p)),
+        Err(p) => (None, IsphStatus::Panic, format!("panic: {p}")),
     };
     let h = Box::new(IsphComponent {
         inner,
@@ -390,7 +358,7 @@ pub unsafe extern "C" fn isph_component_free(h: *mut IsphComponent) {
     }
     // SAFETY: h came from Box::into_raw in new_with and is freed once (precondition).
     let b = unsafe { Box::from_raw(h) };
-    let _ = catch_unwind(AssertUnwindSafe(move || drop(b)));
+    let _ = ffi::catch(move || drop(b));
 }
 
 /// The text of the last error on this handle, NUL-terminated.
@@ -414,24 +382,12 @@ pub unsafe extern "C" fn isph_last_error(
     // SAFETY: valid handle by precondition; read only.
     let h = unsafe { &*h };
     let msg = h.last_error.borrow();
-    let bytes = msg.as_bytes_with_nul();
-    if !needed.is_null() {
-        // SAFETY: non-null out-parameter.
-        unsafe { *needed = bytes.len() };
+    // The last error itself is not touched: a refusal here only has its status.
+    // SAFETY: buf NULL or of len bytes, needed NULL or writable (preconditions).
+    match unsafe { ffi::copy_out(msg.as_bytes_with_nul(), buf.cast::<u8>(), len, needed) } {
+        Ok(()) => IsphStatus::Ok,
+        Err(e) => ffi_err(e).0,
     }
-    if buf.is_null() {
-        return if len == 0 {
-            IsphStatus::Ok
-        } else {
-            IsphStatus::NullPointer
-        };
-    }
-    if len < bytes.len() {
-        return IsphStatus::BufferTooShort;
-    }
-    // SAFETY: buf holds len >= bytes.len() bytes.
-    unsafe { std::ptr::copy_nonoverlapping(bytes.as_ptr() as *const c_char, buf, bytes.len()) };
-    IsphStatus::Ok
 }
 
 /// Initialize the component (plugins are told); outputs are those of t = 0.
@@ -461,16 +417,15 @@ pub unsafe extern "C" fn isph_do_step(
     unsafe {
         with_component(h, |c| {
             let r = c.do_step(t, step).map_err(err)?;
-            if !report.is_null() {
-                *report = IsphStepReport {
-                    substeps: r.substeps,
-                    cg_iterations_max: r.cg_iterations_max,
-                    cg_iterations: r.cg_iterations,
-                    cg_residual: r.cg_residual,
-                    n_free_surface: r.n_free_surface,
-                    max_speed: r.max_speed,
-                };
-            }
+            let report_value = IsphStepReport {
+                substeps: r.substeps,
+                cg_iterations_max: r.cg_iterations_max,
+                cg_iterations: r.cg_iterations,
+                cg_residual: r.cg_residual,
+                n_free_surface: r.n_free_surface,
+                max_speed: r.max_speed,
+            };
+            ffi::put_optional(report, report_value);
             Ok(())
         })
     }
@@ -711,10 +666,7 @@ pub unsafe extern "C" fn isph_set_body_motion(
     // SAFETY: handle checked inside; motion checked for NULL.
     unsafe {
         with_live(h, "isph_set_body_motion", |c| {
-            if motion.is_null() {
-                return Err(null("motion"));
-            }
-            let m = *motion;
+            let m = ffi::read(motion, "motion").map_err(ffi_err)?;
             c.set_body_motion(
                 index,
                 RigidMotion {
@@ -764,9 +716,7 @@ pub unsafe extern "C" fn isph_free_surface(
     unsafe {
         read_live(h, "isph_free_surface", |c| {
             let n = 3 * c.free_surface_count();
-            if !needed.is_null() {
-                *needed = n;
-            }
+            ffi::put_optional(needed, n);
             if n == 0 || (pos.is_null() && vel.is_null() && len == 0) {
                 return Ok(());
             }
@@ -780,8 +730,8 @@ pub unsafe extern "C" fn isph_free_surface(
                 ));
             }
             // SAFETY: both buffers hold len >= n doubles (precondition, checked size).
-            let p = std::slice::from_raw_parts_mut(pos, n);
-            let v = std::slice::from_raw_parts_mut(vel, n);
+            let p = ffi::slice_mut(pos, n, "pos").map_err(ffi_err)?;
+            let v = ffi::slice_mut(vel, n, "vel").map_err(ffi_err)?;
             c.copy_free_surface(p, v).map_err(err)?;
             Ok(())
         })
@@ -826,7 +776,7 @@ pub unsafe extern "C" fn isph_restore_state(
             if buf.is_null() {
                 return Err(null("buf"));
             }
-            let s = std::slice::from_raw_parts(buf, len);
+            let s = ffi::slice(buf, len, "buf").map_err(ffi_err)?;
             c.restore_state(s).map_err(err)
         })
     }

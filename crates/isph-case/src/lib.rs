@@ -304,6 +304,18 @@ impl LoadedCase {
         if let Some(dt) = c.time.dt {
             positive("time.dt", dt)?;
         }
+        if let Some(g) = c.time.grid {
+            // A grid far finer than the step would only cut every step into slivers.
+            if !(g.is_finite() && g >= 1e-3 * c.dt()) {
+                return Err(self.invalid(
+                    "time.grid",
+                    format!(
+                        "must be finite and at least time.dt / 1000 = {:e} s, got {g}",
+                        1e-3 * c.dt()
+                    ),
+                ));
+            }
+        }
         if let Some(cfl) = c.time.cfl {
             let max = crate::schema::MAX_CFL;
             if !(cfl > 0.0 && cfl <= max) {

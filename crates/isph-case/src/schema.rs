@@ -88,6 +88,10 @@ impl Case {
             SchemeKind::Asai2012 => Stepping::Fixed,
         })
     }
+    /// `time.grid` or `time.dt` (s).
+    pub fn grid(&self) -> f64 {
+        self.time.grid.unwrap_or_else(|| self.dt())
+    }
     /// `time.cfl` or `DEFAULT_CFL`.
     pub fn cfl(&self) -> f64 {
         self.time.cfl.unwrap_or(DEFAULT_CFL)
@@ -300,6 +304,13 @@ pub struct Time {
     /// Δt ≤ cfl·h/|u|_max. Default 0.4.
     #[serde(default)]
     pub cfl: Option<f64>,
+    /// Coupling grid G (s): the solver's sub-steps end on every multiple k·G, so any
+    /// coupling sequence (C, FMU, iceoryx2, ROS 2, `isph run`) whose points lie on it
+    /// gives the same results bit for bit, whatever its coupling step. Default
+    /// `time.dt`; a coarser grid (e.g. the coupling step itself) saves the steps cut
+    /// short at grid points.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub grid: Option<f64>,
 }
 
 /// Time-step selection, by name.

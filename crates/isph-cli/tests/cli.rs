@@ -482,3 +482,84 @@ fn a_malformed_case_prints_no_backtrace() {
     assert!(e.contains("missing field `time`"), "{e}");
     assert!(!e.to_lowercase().contains("backtrace"), "{e}");
 }
+
+/// Rows of a CSV file after its header, parsed.
+fn csv_rows(path: &std::path::Path) -> Vec<Vec<f64>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    text.lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect()
+}
+
+/// `isph run` couples at its output times, and on the case's grid those give the same
+/// results bit for bit (issue 33): the coarse dam break through its impact, written
+/// every 0.005, 0.01 and 0.02 s, has the same front (an instantaneous probe) at every
+/// common time, and its p_corner (the mean over each coupling step) every 0.01 s
+/// equals the component's driven in 0.01 s steps from its own clock (t += h), which is
+/// what the C, Fortran and Python examples do (crates/isph-capi/tests/examples.rs).
+#[test]
+fn output_intervals_on_the_grid_do_not_change_the_results() {
+    let mut runs = Vec::new();
+    for dt in ["0.005", "0.01", "0.02"] {
+        let out = scratch(&format!("cli_grid_{dt}"));
+        let st = isph()
+            .args(["run", "cases/dam_break_2d.toml", "--out"])
+            .arg(&out)
+            .args(["--set", "particles.d0=0.02", "--set", "time.end=0.44"])
+            .args(["--set", "output.frame_interval=0.22"])
+            .args(["--set", &format!("output.probe_interval={dt}")])
+            .current_dir(repo())
+            .output()
+            .unwrap();
+        assert!(
+            st.status.success(),
+            "{}",
+            String::from_utf8_lossy(&st.stderr)
+        );
+        runs.push(csv_rows(&out.join("probes.csv")));
+    }
+    // Columns: t, front, p_corner, rho_a.
+    for (what, rows) in [("0.01 s", &runs[1]), ("0.02 s", &runs[2])] {
+        let mut common = 0;
+        for r in rows {
+            let b = runs[0]
+                .iter()
+                .find(|b| b[0] == r[0])
+                .expect("a common time");
+            assert!(
+                b[1] == r[1],
+                "written every {what}: front {} at t = {}, {} every 0.005 s",
+                r[1],
+                r[0],
+                b[1]
+            );
+            common += 1;
+        }
+        assert!(common >= 23, "{what}: {common} rows");
+    }
+    let mut c = isph_component::Component::from_file(
+        &repo().join("cases/dam_break_2d.toml"),
+        &["particles.d0=0.02".into()],
+    )
+    .unwrap();
+    c.initialize().unwrap();
+    let corner = c.probe_index("p_corner").unwrap();
+    let mut t = 0.0;
+    for r in &runs[1][1..] {
+        c.do_step(t, 0.01).unwrap();
+        t += 0.01;
+        let p = c.outputs().probes[corner];
+        assert!(
+            p == r[2],
+            "t = {}: p_corner {p} through the component, {} from isph run",
+            r[0],
+            r[2]
+        );
+    }
+    let peak = runs[1].iter().map(|r| r[2]).fold(0.0, f64::max);
+    assert!(
+        peak > 3000.0,
+        "the impact is in the compared span: peak p_corner {peak} Pa"
+    );
+}

@@ -5,7 +5,7 @@
 use crate::RigidMotion;
 use crate::{ComponentError, Inputs, Metadata, Outputs, ParticleView, Plugin, PluginError};
 use isph_case::PluginSpec;
-use std::ffi::{c_char, c_void, CStr, CString};
+use std::ffi::{c_char, c_void, CString};
 use std::path::Path;
 
 /// ABI version of the C plugin table; a library reporting another is refused.
@@ -160,14 +160,9 @@ impl CPlugin {
     fn failure(&self, code: i32) -> PluginError {
         let msg = match self.table().last_error {
             Some(f) => {
-                // SAFETY: the plugin's own error accessor on its own user data.
-                let p = unsafe { f(self.user) };
-                if p.is_null() {
-                    String::new()
-                } else {
-                    // SAFETY: the plugin returns a NUL-terminated string it owns.
-                    unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-                }
+                // SAFETY: the plugin's own error accessor on its own user data; it
+                // returns NULL or a NUL-terminated string it owns.
+                unsafe { crate::ffi::c_str_lossy(f(self.user)) }.unwrap_or_default()
             }
             None => String::new(),
         };

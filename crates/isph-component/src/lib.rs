@@ -15,6 +15,8 @@
 
 mod cplugin;
 mod error;
+pub mod ffi;
+mod grid;
 mod plugin;
 mod state;
 pub mod writers;
@@ -27,7 +29,6 @@ pub use plugin::{Inputs, ParticleView, Plugin, PluginError, PluginFactory};
 use isph_case::LoadedCase;
 use isph_core::{Kind, Probe, ProbeKind, Solver, State};
 use nalgebra::{SVector, UnitQuaternion, Vector3};
-use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 
 /// A probe as the outside world sees it.
@@ -172,6 +173,8 @@ struct Inner<const D: usize> {
     solver: Solver<D>,
     probes: Vec<Probe<D>>,
     backup: State<D>,
+    /// Where every sub-step sequence is cut (`time.grid`).
+    grid: grid::TimeGrid,
     /// For each movable body: (particle id, offset from the initial reference point).
     local: Vec<Vec<(u32, Vector3<f64>)>>,
     /// Per body, the load (force, moment about the origin) averaged over the solver
@@ -228,16 +231,6 @@ fn advanced_pose(m: &RigidMotion, tau: f64) -> (Vector3<f64>, UnitQuaternion<f64
     (c, q)
 }
 
-fn panic_message(e: Box<dyn std::any::Any + Send>) -> String {
-    if let Some(s) = e.downcast_ref::<&str>() {
-        (*s).to_string()
-    } else if let Some(s) = e.downcast_ref::<String>() {
-        s.clone()
-    } else {
-        "panic".into()
-    }
-}
-
 impl<const D: usize> Inner<D> {
     fn new(case: &LoadedCase) -> Result<(Self, Vec<BodyMeta>, Vec<ProbeMeta>), ComponentError> {
         let setup = case.build::<D>()?;
@@ -279,6 +272,7 @@ impl<const D: usize> Inner<D> {
             Self {
                 solver,
                 backup,
+                grid: grid::TimeGrid::new(case.case.grid()),
                 local,
                 mean: vec![BodyLoad::default(); bodies.len()],
                 probe_sum: vec![0.0; setup.probes.len()],
@@ -323,12 +317,9 @@ impl<const D: usize> Inner<D> {
         self.backup.clone_from(self.solver.state());
         let r = self.advance_inner(poses, t, h);
         if r.is_err() {
-            // Roll back: the component is where it was before the call. The backup has
-            // this solver's shape, so `set_state` puts it in place; it can still fail
-            // in its neighbour search, when the backup has no fluid left in the domain
-            // (the last splash left the tank in the previous call), which is the error
-            // this call already returns.
-            let _ = self.solver.set_state(self.backup.clone());
+            // Roll back: the component is where it was before the call, to the byte
+            // (particle order, densities and flags as they were).
+            self.solver.rollback(&self.backup);
         }
         r
     }
@@ -339,25 +330,28 @@ impl<const D: usize> Inner<D> {
         t: f64,
         h: f64,
     ) -> Result<StepReport, ComponentError> {
-        let end = t + h;
-        let tol = 1e-9 * h;
+        // The call ends on the grid point t + h lies on (up to a summed clock's
+        // round-off), or at t + h itself when that is off the grid.
+        let g = self.grid;
+        let end = g.snap(t + h);
         let mut rep = StepReport::default();
         self.mean.iter_mut().for_each(|m| *m = BodyLoad::default());
         self.probe_sum.iter_mut().for_each(|m| *m = 0.0);
         self.probe_span = 0.0;
-        // The sub-steps are chosen from the time elapsed in this call, never from the
-        // caller's t: an FMI master's k·h and the component's own summed clock differ
-        // in the last bit, and with CFL steps that ulp would change the last sub-step
-        // and with it every later digit (`align_time` snaps the clock at the end).
+        // Every sub-step ends at or before the next grid point, and the clock is
+        // snapped there: the sub-steps from one grid point to the next depend on the
+        // state at the first alone, never on the caller's t, h or clock (grid.rs).
         let mut span = 0.0;
         loop {
-            let rem = h - span;
-            if rem <= tol {
+            let now = self.solver.time();
+            if end - now <= g.tolerance(end) {
                 break;
             }
+            let stop = g.next_after(now).min(end);
+            let rem = stop - now;
             self.place_bodies(poses, span)?;
-            // Reach the coupling point in steps of about the solver's own size: when
-            // what is left is between one and two of its steps, take it in two halves
+            // Reach the grid point in steps of about the solver's own size: when what
+            // is left is between one and two of its steps, take it in two halves
             // rather than a full step and a sliver.
             // (Δt never exceeds the reference step, so far from the point the solver's
             // own Δt, an O(N) scan with CFL steps, need not be asked for.)
@@ -379,6 +373,9 @@ impl<const D: usize> Inner<D> {
                 }
             }
             span += r.dt;
+            if (stop - self.solver.time()).abs() <= g.tolerance(stop) {
+                self.solver.align_time(stop);
+            }
             rep.substeps += 1;
             rep.cg_iterations += r.cg_iterations as u64;
             rep.cg_iterations_max = rep.cg_iterations_max.max(r.cg_iterations as u32);
@@ -393,7 +390,6 @@ impl<const D: usize> Inner<D> {
                 m.moment.iter_mut().for_each(|f| *f /= span);
             }
         }
-        self.solver.align_time(end);
         // Leave the bodies at their end-of-step pose.
         self.place_bodies(poses, h)?;
         Ok(rep)
@@ -656,15 +652,15 @@ impl Component {
         };
         for p in self.plugins.iter_mut() {
             let name = p.name().to_string();
-            let r = catch_unwind(AssertUnwindSafe(|| match phase {
+            let r = ffi::catch(|| match phase {
                 "initialize" => p.initialize(&self.meta, &self.outputs, view),
                 "after_step" => p.after_step(&self.meta, &self.outputs, view),
                 _ => p.terminate(&self.meta, &self.outputs),
-            }));
+            });
             let message = match r {
                 Ok(Ok(())) => continue,
                 Ok(Err(e)) => e.to_string(),
-                Err(panic) => format!("panicked: {}", panic_message(panic)),
+                Err(panic) => format!("panicked: {panic}"),
             };
             return Err(ComponentError::Plugin {
                 name,
@@ -814,16 +810,14 @@ impl Component {
             let name = p.name().to_string();
             requests.clear();
             let mut inputs = Inputs::new(&mut requests);
-            let r = catch_unwind(AssertUnwindSafe(|| {
-                p.before_step(&self.meta, &self.outputs, t, h, &mut inputs)
-            }));
+            let r = ffi::catch(|| p.before_step(&self.meta, &self.outputs, t, h, &mut inputs));
             let message = match r {
                 Ok(Ok(())) => requests
                     .iter()
                     .find_map(|(b, m)| self.set_body_motion(*b, *m).err())
                     .map(|e| e.to_string()),
                 Ok(Err(e)) => Some(e.to_string()),
-                Err(panic) => Some(format!("panicked: {}", panic_message(panic))),
+                Err(panic) => Some(format!("panicked: {panic}")),
             };
             if let Some(message) = message {
                 result = Err(ComponentError::Plugin {

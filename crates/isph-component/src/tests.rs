@@ -416,15 +416,10 @@ fn a_blow_up_stops_with_what_grew_and_keeps_the_last_good_state() {
             && msg.contains("the state is that of the step before"),
         "{msg}"
     );
-    // Rolled back to the last good coupling point: its state is the last good one
-    // (as restored, which sorts the particles again).
+    // Rolled back to the last good coupling point: the refused step changed nothing,
+    // its saved state is the one saved before it, byte for byte.
     assert_eq!(c.time(), last_t);
-    let mut good = dam(&coarse);
-    good.restore_state(&last_state).unwrap();
-    assert!(
-        c.save_state().unwrap() == good.save_state().unwrap(),
-        "the state moved"
-    );
+    assert!(c.save_state().unwrap() == last_state, "the state moved");
     assert!(c.outputs().probes.iter().all(|v| v.is_finite()));
     // The speed limit.
     let mut more = coarse.to_vec();
@@ -468,4 +463,65 @@ fn eight_components_on_eight_threads_equal_one_alone() {
         assert!(outputs == alone.0, "component {k}: outputs differ");
         assert!(state == alone.1, "component {k}: state differs");
     }
+}
+
+/// Any coupling sequence whose points lie on the case's grid (`time.grid`, by default
+/// `time.dt`) gives the same results bit for bit (issue 33): the coarse dam break
+/// through its impact, coupled every 0.01 s with the caller's clock summed (t += h) or
+/// multiplied (t = k·h), every 0.02 s, and in an irregular sequence of grid multiples,
+/// has the same state and instantaneous wall loads at every 0.02 s.
+#[test]
+fn coupling_sequences_on_the_grid_give_the_same_results_bit_for_bit() {
+    type Snapshot = (Vec<u8>, Vec<BodyLoad>, u64);
+    // Steps from `steps`, cycled; the caller's clock summed or multiplied.
+    let run = |steps: &[f64], summed: bool| -> Vec<(f64, Snapshot)> {
+        let mut c = dam(&["particles.d0=0.02"]);
+        let (mut t, mut k, mut snaps) = (0.0f64, 0usize, Vec::new());
+        let mut ticks = 0u64; // elapsed milliseconds, to name the 0.02 s points
+        while ticks < 440 {
+            let h = steps[k % steps.len()];
+            c.do_step(t, h).unwrap();
+            k += 1;
+            ticks += (h * 1000.0).round() as u64;
+            t = if summed { t + h } else { ticks as f64 / 1000.0 };
+            if ticks.is_multiple_of(20) {
+                let o = c.outputs();
+                // The saved state less the coupling steps' count (bytes 56..64, see
+                // state::encode) and the checksum over it: the solver's state.
+                let b = c.save_state().unwrap();
+                let solver = [&b[..56], &b[64..b.len() - 8]].concat();
+                snaps.push((o.time, (solver, o.loads.clone(), o.solver_steps)));
+            }
+        }
+        snaps
+    };
+    let base = run(&[0.01], true);
+    assert_eq!(base.len(), 22);
+    let others = [
+        ("0.01 s, t = k h", run(&[0.01], false)),
+        ("0.02 s", run(&[0.02], true)),
+        (
+            "0.004, 0.016, 0.01, 0.002, 0.008 s",
+            run(&[0.004, 0.016, 0.01, 0.002, 0.008], true),
+        ),
+    ];
+    for (what, snaps) in &others {
+        let common: Vec<_> = snaps
+            .iter()
+            .filter_map(|(t, s)| base.iter().find(|(tb, _)| tb == t).map(|(_, b)| (t, s, b)))
+            .collect();
+        assert!(common.len() >= 11, "{what}: {} common times", common.len());
+        for (t, s, b) in common {
+            assert!(
+                s.2 == b.2,
+                "{what}: {} solver steps at t = {t}, {} coupled every 0.01 s",
+                s.2,
+                b.2
+            );
+            assert!(s.1 == b.1, "{what}: wall loads differ at t = {t}");
+            assert!(s.0 == b.0, "{what}: state differs at t = {t}");
+        }
+    }
+    // The times themselves are the grid's decimal ones.
+    assert_eq!(base[18].0, 0.38);
 }

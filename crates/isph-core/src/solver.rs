@@ -1348,6 +1348,15 @@ impl<const D: usize> Solver<D> {
         Ok(())
     }
 
+    /// Put back `committed`, a copy of this solver's state taken between two steps,
+    /// after a failed step: as it was, its particle order, densities and flags
+    /// included, so that the failure leaves no trace. Nothing between steps reads the
+    /// neighbour lists (the probes scan the particles), and the next step begins with
+    /// its own search, so none is done here.
+    pub fn rollback(&mut self, committed: &State<D>) {
+        self.state.clone_from(committed);
+    }
+
     /// Snap the simulated time to `t` when it differs only by round-off (a relative
     /// 1e-9), so that a coupling step lands exactly on t + h. Otherwise nothing changes
     /// and `false` is returned.
