@@ -235,6 +235,21 @@ impl Consumer {
         }
     }
 
+    /// Send `commands` as they are (their steps, bodies and flags untouched) and wake
+    /// the adapter: for tools that pace the adapter themselves, and for tests that
+    /// send it malformed commands.
+    pub fn send_raw(&self, commands: &[BodyCommandV1]) -> Result<(), Iox2Error> {
+        for c in commands {
+            self.commands
+                .send_copy(*c)
+                .map_err(ipc("send on", &self.names.commands))?;
+        }
+        self.command_event
+            .notify()
+            .map_err(ipc("notify", &self.names.command_event))?;
+        Ok(())
+    }
+
     /// Send the motions of movable bodies for the step that starts from `step`, the
     /// last one marked [`COMMAND_LAST`] (with no motions, a bare go-ahead), and wake
     /// the adapter.

@@ -186,6 +186,8 @@ pub struct Iox2Plugin {
     pending: Vec<Option<RigidMotion>>,
     /// Bodies (or bad indices) already reported as not movable.
     warned: Vec<u32>,
+    /// Whether a command for a step not yet published was reported.
+    warned_future: bool,
     load_buf: Vec<BodyLoadV1>,
     cleaned: u64,
 }
@@ -274,6 +276,7 @@ impl Iox2Plugin {
             _node: node,
             pending: vec![None; meta.bodies.len()],
             warned: Vec::new(),
+            warned_future: false,
             load_buf: Vec::with_capacity(meta.bodies.len()),
             cleaned,
         })
@@ -381,6 +384,19 @@ impl Iox2Plugin {
             let c = *sample.payload();
             if self.settings.lockstep && c.step < step {
                 continue; // an answer to an earlier step, already superseded
+            }
+            if c.step > step {
+                // No consumer can answer a step not yet published: a malformed command
+                // (it would also count as this step's go in lockstep).
+                if !self.warned_future {
+                    self.warned_future = true;
+                    eprintln!(
+                        "isph-iox2: ignoring a command for step {}, which is not published \
+                         yet (the newest is step {step}); logged once",
+                        c.step
+                    );
+                }
+                continue;
             }
             if c.flags & COMMAND_MOTION != 0 {
                 match meta.bodies.get(c.body as usize) {

@@ -3,7 +3,7 @@
 
 mod common;
 use common::*;
-use isph_iox2::{BodyCommandV1, Consumer};
+use isph_iox2::{BodyCommandV1, Consumer, COMMAND_LAST, COMMAND_MOTION};
 use std::io::{BufRead, BufReader};
 use std::process::{Child, Command, Stdio};
 use std::time::Duration;
@@ -311,4 +311,119 @@ fn non_finite_motion_stops_the_run_with_a_clear_error_keeping_the_probes() {
     );
     let (_, rows) = read_csv(&out.join("probes.csv"));
     assert_eq!(rows.len(), 3, "the steps before the bad command are kept");
+}
+
+/// A flood of malformed commands (issue 33): in lockstep, before each step's good
+/// command, 300 random ones answering past steps or steps not yet published (any body,
+/// any flags, far motions), and 20 for this step not marked last (fixed and unknown
+/// bodies, unknown flag bits, far motions of the plate). Only the good one lands (the
+/// plate is where it says at every step), the run ends normally, and each fault is
+/// logged once.
+#[test]
+fn a_flood_of_malformed_commands_changes_nothing_but_the_good_one() {
+    let prefix = prefix("flood");
+    let out = out_dir("flood");
+    let ad = adapter(
+        "examples/iceoryx2_rigid_body/case.toml",
+        &prefix,
+        &out,
+        &[
+            "--lockstep",
+            "--timeout",
+            "30",
+            "--coupling-dt",
+            "0.005",
+            "--set",
+            "particles.d0=0.02",
+            "--set",
+            "time.end=0.1",
+        ],
+    );
+    let mut c = Consumer::connect(&prefix, false, Duration::from_secs(30)).unwrap();
+    let mut rng = 0x2545_f491_4f6c_dd1du64;
+    let mut next = move || {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        rng
+    };
+    let mut wanted: Vec<(u64, [f64; 3])> = Vec::new();
+    let mut seen: Vec<(u64, [f64; 3])> = Vec::new();
+    let mut x0 = None;
+    while let Some(s) = c.next_step(Duration::from_secs(60)).unwrap() {
+        let plate = s.loads[3];
+        seen.push((s.header.step, plate.reference));
+        if s.header.time >= 0.1 - 1e-9 {
+            break; // the last step: the adapter ends without waiting for a command
+        }
+        let x0 = *x0.get_or_insert(plate.reference);
+        let step = s.header.step;
+        let junk: Vec<BodyCommandV1> = (0..300)
+            .map(|_| {
+                let r = next();
+                let far = [0.1 + (r % 7) as f64, 5.0 * ((r >> 8) % 3) as f64, 0.0];
+                BodyCommandV1 {
+                    // Answers to past steps or to steps not yet published (one for
+                    // this step, marked last, would be a valid command).
+                    step: match r % 3 {
+                        0 if step > 0 => step - 1 - (r >> 20) % step,
+                        0 | 1 => step + 1 + (r >> 20) % 1000,
+                        _ => u64::MAX,
+                    },
+                    body: [0, 1, 2, 3, 4, 99, u32::MAX][(r >> 32) as usize % 7],
+                    flags: (r >> 40) as u32 & 0xff,
+                    position: far,
+                    orientation: [1.0, 0.0, 0.0, 0.0],
+                    velocity: [(r >> 48) as f64 / 65536.0, 0.0, 0.0],
+                    angular_velocity: [0.0; 3],
+                }
+            })
+            .collect();
+        c.send_raw(&junk).unwrap();
+        // And for this step, not marked last: motions for fixed and unknown bodies,
+        // unknown flag bits, and far motions of the plate that the good one replaces.
+        let now: Vec<BodyCommandV1> = (0..20)
+            .map(|_| {
+                let r = next();
+                BodyCommandV1 {
+                    step,
+                    body: [0, 1, 2, 3, 99, u32::MAX][(r >> 32) as usize % 6],
+                    flags: (COMMAND_MOTION | (r >> 40) as u32 & 0xfc) & !COMMAND_LAST,
+                    position: [0.1 + (r % 7) as f64, 5.0, 0.0],
+                    orientation: [1.0, 0.0, 0.0, 0.0],
+                    ..Default::default()
+                }
+            })
+            .collect();
+        c.send_raw(&now).unwrap();
+        // The good one: the plate at rest, a little further on each step.
+        let x = [x0[0] + 0.001 * step as f64, x0[1], x0[2]];
+        wanted.push((step + 1, x));
+        let good = BodyCommandV1 {
+            position: x,
+            orientation: plate.orientation,
+            ..Default::default()
+        };
+        c.send(step, &[(3, good)]).unwrap();
+    }
+    let o = wait_with_output(ad, 120, "isph-iox2");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert_eq!(err.matches("not published yet").count(), 1, "{err}");
+    for body in [
+        "body 0 `tank.bottom`",
+        "body 2 `tank.right`",
+        "body 99:",
+        "body 4294967295:",
+    ] {
+        assert_eq!(err.matches(body).count(), 1, "{body}: {err}");
+    }
+    assert!(seen.len() >= 20, "{} steps seen", seen.len());
+    for (step, x) in &seen[1..] {
+        let (_, want) = wanted.iter().find(|(k, _)| k == step).unwrap();
+        assert_eq!(
+            x, want,
+            "step {step}: the plate is not where the good command put it"
+        );
+    }
 }

@@ -426,13 +426,29 @@ impl Ros2Plugin {
         for c in self.cmds.iter_mut() {
             let mut pose = None;
             let mut fresh = false;
-            while let Ok(Some((m, _))) = c.pose.take() {
-                pose = Some(m.pose);
-                fresh = true;
+            // Take what is waiting, the newest last; a message that does not decode is
+            // skipped (and reported once), so that a peer publishing another type under
+            // the topic's name can neither stop the run nor hide the good commands
+            // behind it. At most MAX_TAKES a step: a flood cannot hold the step up.
+            for _ in 0..MAX_TAKES {
+                match c.pose.take() {
+                    Ok(Some((m, _))) => {
+                        pose = Some(m.pose);
+                        fresh = true;
+                    }
+                    Ok(None) => break,
+                    Err(e) => warnings.push((c.name.clone(), format!("cmd_pose: {e}"))),
+                }
             }
-            while let Ok(Some((m, _))) = c.twist.take() {
-                c.last_twist = Some(m.twist);
-                fresh = true;
+            for _ in 0..MAX_TAKES {
+                match c.twist.take() {
+                    Ok(Some((m, _))) => {
+                        c.last_twist = Some(m.twist);
+                        fresh = true;
+                    }
+                    Ok(None) => break,
+                    Err(e) => warnings.push((c.name.clone(), format!("cmd_twist: {e}"))),
+                }
             }
             if !fresh {
                 continue;
@@ -452,12 +468,18 @@ impl Ros2Plugin {
             }
         }
         for (b, why) in warnings {
-            self.warn_once(&format!("cmd {b} {why}"), || {
+            // One report per body and kind of fault (its text up to the first digit, so
+            // that a norm or a byte count does not make every message new).
+            let kind: String = why.chars().take_while(|c| !c.is_ascii_digit()).collect();
+            self.warn_once(&format!("cmd {b} {kind}"), || {
                 format!("ignoring a command for body `{b}`: {why}")
             });
         }
     }
 }
+
+/// The most messages taken from one command topic per coupling step.
+const MAX_TAKES: usize = 1000;
 
 /// Check a commanded motion; normalise a quaternion that is off by rounding only.
 fn check_motion(m: &mut RigidMotion, dimension: usize) -> Result<(), String> {

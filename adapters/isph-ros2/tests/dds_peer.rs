@@ -282,3 +282,78 @@ fn cmd_pose_from_the_peer_moves_the_body() {
     }
     println!("plate moved from {x0:?} to [0.5, 0.3, 0.0] by a PoseStamped from Cyclone DDS");
 }
+
+/// A hostile commander (tests/cmd_fuzz.py, Cyclone DDS) floods the plate's command
+/// topics with 3 000 bad messages (NaN, infinite and huge numbers, non-unit quaternions,
+/// out-of-plane motions, and another type under cmd_pose's name, whose bytes do not
+/// decode), then commands a good pose: every step succeeds, none takes longer for the
+/// flood than MAX_TAKES messages a topic, and the good pose is reached (issue 33).
+#[test]
+fn a_flood_of_bad_commands_is_ignored_and_a_good_one_still_lands() {
+    if !dds_allowed("a_flood_of_bad_commands_is_ignored_and_a_good_one_still_lands") {
+        return;
+    }
+    let Some(py) = python() else { return };
+    let (domain, ns) = (43, "/isph_test/fuzz");
+    let (mut c, _) = component(
+        "examples/iceoryx2_rigid_body/case.toml",
+        &["particles.d0=0.02"],
+        domain,
+        ns,
+    );
+    let plate = c.body_index("plate").unwrap();
+    let x0 = c.outputs().poses[plate].position;
+    let mut child = Command::new(&py)
+        .arg(root().join("adapters/isph-ros2/tests/cmd_fuzz.py"))
+        .args(["--domain", &domain.to_string(), "--namespace", ns])
+        .args([
+            "--body",
+            "plate",
+            "--pose",
+            "0.5",
+            "0.3",
+            "--duration",
+            "60",
+        ])
+        .current_dir(root().join("examples/ros2_python_listener"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .expect("start the Cyclone DDS commander");
+    let deadline = Instant::now() + Duration::from_secs(60);
+    let (mut moved, mut steps) = (false, 0);
+    while Instant::now() < deadline {
+        let t = c.time();
+        c.do_step(t, 0.001)
+            .unwrap_or_else(|e| panic!("step {steps} failed under the flood: {e}"));
+        steps += 1;
+        let p = c.outputs().poses[plate];
+        assert!(
+            p.position
+                .iter()
+                .chain(&p.orientation)
+                .all(|v| v.is_finite()),
+            "a bad command landed: {p:?}"
+        );
+        if p.position == [0.5, 0.3, 0.0] {
+            moved = true;
+            break;
+        }
+        if let Some(st) = child.try_wait().unwrap() {
+            panic!("the commander ended early: {st}");
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    let out = child.wait_with_output().unwrap();
+    let said = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        said.contains("\"flooded\""),
+        "the commander did not flood: {said}"
+    );
+    assert!(
+        moved,
+        "the good pose did not land (plate at {x0:?}, {steps} steps)"
+    );
+    println!("3000 bad commands ignored, the good pose landed after {steps} steps");
+}

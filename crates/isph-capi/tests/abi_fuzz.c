@@ -72,6 +72,7 @@ typedef struct {
   int ok;   /* creation succeeded */
   int life; /* CREATED, RUNNING, TERMINATED */
   int case_b;
+  int whole; /* made from a whole case text (not a truncated one) */
 } Slot;
 
 static Slot slots[3];
@@ -146,12 +147,14 @@ static void op_create(Slot *s) {
       st = known(isph_component_new_from_toml(CASE_A, &s->h), "new");
       CHECK(st == ISPH_STATUS_OK, "case A: %d", (int)st);
       s->ok = st == ISPH_STATUS_OK;
+      s->whole = 1;
       break;
     default:
       st = known(isph_component_new_from_toml(case_b_text, &s->h), "new");
       CHECK(st == ISPH_STATUS_OK, "case B: %d", (int)st);
       s->ok = st == ISPH_STATUS_OK;
       s->case_b = 1;
+      s->whole = 1;
   }
   CHECK(s->h != NULL, "a handle is returned also on failure");
   if (!s->ok) {
@@ -229,7 +232,7 @@ static void op_read(Slot *s) {
       st = known(isph_probe_index(h, names[k], &idx), "probe_index");
       if (live && k == 3) CHECK(st == ISPH_STATUS_NULL_POINTER, "NULL name: %d", (int)st);
       if (live && (k == 2 || k == 4)) CHECK(st == ISPH_STATUS_UNKNOWN_NAME, "unknown: %d", (int)st);
-      if (live && k < 2) CHECK(st == ISPH_STATUS_OK && idx == k, "probe %u: %d", k, (int)st);
+      if (live && s->whole && k < 2) CHECK(st == ISPH_STATUS_OK && idx == k, "probe %u: %d", k, (int)st);
       break;
     }
     case 2:
@@ -444,7 +447,7 @@ int main(int argc, char **argv) {
       op_initialize(s);
       continue;
     }
-    Slot null_slot = {NULL, 0, CREATED, 0};
+    Slot null_slot = {NULL, 0, CREATED, 0, 0};
     Slot *t = pick(25) == 0 ? &null_slot : s;
     switch (pick(10)) {
       case 0:
