@@ -4,7 +4,9 @@
 //! - [`kernel`]: quintic spline (Eq. (2.16)).
 //! - [`neighbours`]: cell-linked list with particles sorted by cell, CSR neighbour list.
 //! - [`ghosts`]: air ghosts over the free surface for the adjoint pressure gradient.
-//! - [`pcg`]: Jacobi-preconditioned CG with deterministic reductions.
+//! - [`csr`], [`amg`], [`pcg`]: the PPE matrix, its preconditioners (Jacobi, the
+//!   smoothed-aggregation AMG) and the CG with deterministic reductions; pcg uses amg,
+//!   neither imports the other otherwise.
 //! - [`solver`]: the projection step with the α-relaxed PPE (Eq. (3.9)).
 //! - [`probes`]: pressure, density, water level and surge-front probes.
 //!
@@ -16,6 +18,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod amg;
+pub mod csr;
 pub mod error;
 pub mod ghosts;
 pub mod kernel;
