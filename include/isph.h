@@ -233,10 +233,13 @@ enum IsphStatus isph_last_error(const struct IsphComponent *h,
 enum IsphStatus isph_initialize(struct IsphComponent *h);
 
 /*
- Advance from `t` (the current time) exactly to `t + step`.
+ Advance from `t` (the current time) exactly to `t + step`, or to the point of the
+ case's time grid (`time.grid`) that `t + step` lies on within round-off, so that
+ any coupling sequence on the grid gives the same results bit for bit.
 
  @param report  receives the step report; may be NULL.
- @pre Initialized, not terminated; `t` equals the current time; `step` > 0, finite.
+ @pre Initialized, not terminated; `t` equals the current time; `step` > 0, finite,
+      and above the time resolution (a relative 1e-9).
  @post On ISPH_STATUS_OK the outputs are those of `t + step`. On
        ISPH_STATUS_CG_NOT_CONVERGED and ISPH_STATUS_SOLVER_ERROR the component is
        back at `t`.

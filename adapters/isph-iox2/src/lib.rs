@@ -188,6 +188,8 @@ pub struct Iox2Plugin {
     warned: Vec<u32>,
     /// Whether a command for a step not yet published was reported.
     warned_future: bool,
+    /// Bad motions already reported (body and fault).
+    warned_motion: Vec<String>,
     load_buf: Vec<BodyLoadV1>,
     cleaned: u64,
 }
@@ -277,6 +279,7 @@ impl Iox2Plugin {
             pending: vec![None; meta.bodies.len()],
             warned: Vec::new(),
             warned_future: false,
+            warned_motion: Vec::new(),
             load_buf: Vec::with_capacity(meta.bodies.len()),
             cleaned,
         })
@@ -317,7 +320,7 @@ impl Iox2Plugin {
         self.layout
             .update_connections()
             .map_err(ipc("update the connections of", &self.names.layout))?;
-        let n_fs = count_free_surface(particles);
+        let n_fs = particles.free_surface().count();
         let head = self.header(
             meta,
             out,
@@ -361,7 +364,9 @@ impl Iox2Plugin {
                 .loan_slice_uninit(n_fs)
                 .map_err(ipc("loan a sample of", &self.names.free_surface))?;
             *s.user_header_mut() = head;
-            let mut it = free_surface_iter(particles);
+            let mut it = particles
+                .free_surface()
+                .map(|(position, velocity)| SurfaceParticleV1 { position, velocity });
             s.write_from_fn(|_| it.next().unwrap_or_default())
                 .send()
                 .map_err(ipc("send on", &self.names.free_surface))?;
@@ -401,12 +406,35 @@ impl Iox2Plugin {
             if c.flags & COMMAND_MOTION != 0 {
                 match meta.bodies.get(c.body as usize) {
                     Some(b) if b.movable => {
-                        self.pending[c.body as usize] = Some(RigidMotion {
+                        let m = RigidMotion {
                             position: c.position,
                             orientation: c.orientation,
                             velocity: c.velocity,
                             angular_velocity: c.angular_velocity,
-                        });
+                        };
+                        // A bad motion is ignored and reported once per body and
+                        // fault, as the ROS 2 adapter does: a consumer's fault must
+                        // not stop the run.
+                        match m.checked(meta.dimension) {
+                            Ok(m) => self.pending[c.body as usize] = Some(m),
+                            Err(why) => {
+                                let key = format!(
+                                    "{} {}",
+                                    c.body,
+                                    why.chars()
+                                        .take_while(|c| !c.is_ascii_digit())
+                                        .collect::<String>()
+                                );
+                                if !self.warned_motion.contains(&key) {
+                                    eprintln!(
+                                        "isph-iox2: ignoring a command for body {} `{}`: {why}; \
+                                         logged once",
+                                        c.body, b.name
+                                    );
+                                    self.warned_motion.push(key);
+                                }
+                            }
+                        }
                     }
                     other => {
                         if !self.warned.contains(&c.body) {
@@ -482,32 +510,6 @@ impl Iox2Plugin {
                 .timed_wait(|_| {}, left.min(Duration::from_millis(50)))
                 .map_err(ipc("wait on", &self.names.command_event))?;
         }
-    }
-}
-
-fn is_fs<const D: usize>(p: &isph_core::Particles<D>, i: usize) -> bool {
-    p.kind[i] == isph_core::Kind::Fluid && p.free_surface[i]
-}
-
-fn count_free_surface(p: ParticleView<'_>) -> usize {
-    match p {
-        ParticleView::D2(p) => (0..p.len()).filter(|&i| is_fs(p, i)).count(),
-        ParticleView::D3(p) => (0..p.len()).filter(|&i| is_fs(p, i)).count(),
-    }
-}
-
-fn free_surface_iter(p: ParticleView<'_>) -> Box<dyn Iterator<Item = SurfaceParticleV1> + '_> {
-    fn rec<const D: usize>(p: &isph_core::Particles<D>, i: usize) -> SurfaceParticleV1 {
-        let mut r = SurfaceParticleV1::default();
-        for k in 0..D {
-            r.position[k] = p.pos[i][k];
-            r.velocity[k] = p.vel[i][k];
-        }
-        r
-    }
-    match p {
-        ParticleView::D2(p) => Box::new((0..p.len()).filter(|&i| is_fs(p, i)).map(|i| rec(p, i))),
-        ParticleView::D3(p) => Box::new((0..p.len()).filter(|&i| is_fs(p, i)).map(|i| rec(p, i))),
     }
 }
 

@@ -267,8 +267,10 @@ fn command_for_a_body_that_is_not_movable_is_logged_once_and_ignored() {
     );
 }
 
+/// A bad motion from the consumer (NaN) is ignored and reported once, as the ROS 2
+/// adapter does: the run goes on to its end with the last good motion.
 #[test]
-fn non_finite_motion_stops_the_run_with_a_clear_error_keeping_the_probes() {
+fn non_finite_motion_is_ignored_and_reported_once() {
     let prefix = prefix("nan");
     let out = out_dir("nan");
     let ad = adapter(
@@ -279,6 +281,8 @@ fn non_finite_motion_stops_the_run_with_a_clear_error_keeping_the_probes() {
             "--lockstep",
             "--timeout",
             "30",
+            "--coupling-dt",
+            "0.01",
             "--set",
             "particles.d0=0.02",
             "--set",
@@ -286,31 +290,33 @@ fn non_finite_motion_stops_the_run_with_a_clear_error_keeping_the_probes() {
         ],
     );
     let mut c = Consumer::connect(&prefix, false, Duration::from_secs(30)).unwrap();
-    for _ in 0..3 {
-        let s = c
-            .next_step(Duration::from_secs(60))
-            .unwrap()
-            .expect("a step");
+    let mut refs = Vec::new();
+    while let Some(s) = c.next_step(Duration::from_secs(60)).unwrap() {
         let l = s.loads[3];
+        refs.push(l.reference);
+        if s.header.time >= 0.1 - 1e-9 {
+            break;
+        }
         let mut m = BodyCommandV1 {
             position: l.reference,
             orientation: l.orientation,
             ..Default::default()
         };
-        if s.header.step == 2 {
+        if s.header.step >= 2 {
             m.velocity[0] = f64::NAN;
         }
         c.send(s.header.step, &[(3, m)]).unwrap();
     }
     let o = wait_with_output(ad, 120, "isph-iox2");
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success());
-    assert!(
-        err.contains("iceoryx2") && err.contains("not finite"),
-        "{err}"
-    );
+    assert!(o.status.success(), "{err}");
+    assert_eq!(err.matches("it is not finite").count(), 1, "{err}");
     let (_, rows) = read_csv(&out.join("probes.csv"));
-    assert_eq!(rows.len(), 3, "the steps before the bad command are kept");
+    assert_eq!(rows.len(), 11, "the run went on to its end");
+    assert!(
+        refs.iter().all(|x| x.iter().all(|v| v.is_finite())),
+        "{refs:?}"
+    );
 }
 
 /// A flood of malformed commands (issue 33): in lockstep, before each step's good

@@ -437,7 +437,16 @@ impl Ros2Plugin {
                         fresh = true;
                     }
                     Ok(None) => break,
-                    Err(e) => warnings.push((c.name.clone(), format!("cmd_pose: {e}"))),
+                    Err(e) => {
+                        let undecodable =
+                            matches!(e, ros2_client::ReadError::Deserialization { .. });
+                        warnings.push((c.name.clone(), format!("cmd_pose: {e}")));
+                        // Only an undecodable sample is consumed; any other error
+                        // (the DDS threads gone) would come back at once.
+                        if !undecodable {
+                            break;
+                        }
+                    }
                 }
             }
             for _ in 0..MAX_TAKES {
@@ -447,7 +456,16 @@ impl Ros2Plugin {
                         fresh = true;
                     }
                     Ok(None) => break,
-                    Err(e) => warnings.push((c.name.clone(), format!("cmd_twist: {e}"))),
+                    Err(e) => {
+                        let undecodable =
+                            matches!(e, ros2_client::ReadError::Deserialization { .. });
+                        warnings.push((c.name.clone(), format!("cmd_twist: {e}")));
+                        // Only an undecodable sample is consumed; any other error
+                        // (the DDS threads gone) would come back at once.
+                        if !undecodable {
+                            break;
+                        }
+                    }
                 }
             }
             if !fresh {
@@ -462,8 +480,8 @@ impl Ros2Plugin {
             let tw = c.last_twist.unwrap_or_default();
             m.velocity = tw.linear.to_array();
             m.angular_velocity = tw.angular.to_array();
-            match check_motion(&mut m, self.dimension) {
-                Ok(()) => inputs.set_body_motion(c.body, m),
+            match m.checked(self.dimension) {
+                Ok(m) => inputs.set_body_motion(c.body, m),
                 Err(why) => warnings.push((c.name.clone(), why)),
             }
         }
@@ -481,63 +499,14 @@ impl Ros2Plugin {
 /// The most messages taken from one command topic per coupling step.
 const MAX_TAKES: usize = 1000;
 
-/// Check a commanded motion; normalise a quaternion that is off by rounding only.
-fn check_motion(m: &mut RigidMotion, dimension: usize) -> Result<(), String> {
-    let all = m
-        .position
-        .iter()
-        .chain(&m.orientation)
-        .chain(&m.velocity)
-        .chain(&m.angular_velocity);
-    if !all.clone().all(|v| v.is_finite()) {
-        return Err("it is not finite".into());
-    }
-    let n = m.orientation.iter().map(|v| v * v).sum::<f64>().sqrt();
-    if (n - 1.0).abs() > 1e-3 {
-        return Err(format!(
-            "the orientation is not a unit quaternion (norm {n})"
-        ));
-    }
-    for q in m.orientation.iter_mut() {
-        *q /= n;
-    }
-    if dimension == 2 {
-        let o = m.orientation;
-        if m.position[2] != 0.0
-            || m.velocity[2] != 0.0
-            || m.angular_velocity[0] != 0.0
-            || m.angular_velocity[1] != 0.0
-            || o[1] != 0.0
-            || o[2] != 0.0
-        {
-            return Err(
-                "a 2D case takes motions in the x-y plane only (z = 0, rotation about z)".into(),
-            );
-        }
-    }
-    Ok(())
-}
-
 /// The free-surface particles as a PointCloud2: x, y, z, vx, vy, vz as float32,
 /// little-endian, 24 bytes a point.
 pub fn point_cloud(header: Header, particles: ParticleView<'_>) -> PointCloud2 {
-    fn fill<const D: usize>(p: &isph_core::Particles<D>, data: &mut Vec<u8>) {
-        for i in 0..p.len() {
-            if p.kind[i] != isph_core::Kind::Fluid || !p.free_surface[i] {
-                continue;
-            }
-            for v in [&p.pos[i], &p.vel[i]] {
-                for k in 0..3 {
-                    let c = if k < D { v[k] as f32 } else { 0.0 };
-                    data.extend_from_slice(&c.to_le_bytes());
-                }
-            }
-        }
-    }
     let mut data = Vec::new();
-    match particles {
-        ParticleView::D2(p) => fill(p, &mut data),
-        ParticleView::D3(p) => fill(p, &mut data),
+    for (x, u) in particles.free_surface() {
+        for c in x.iter().chain(&u) {
+            data.extend_from_slice(&(*c as f32).to_le_bytes());
+        }
     }
     let n = (data.len() / 24) as u32;
     let fields = ["x", "y", "z", "vx", "vy", "vz"]

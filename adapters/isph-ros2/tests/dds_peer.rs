@@ -286,8 +286,9 @@ fn cmd_pose_from_the_peer_moves_the_body() {
 /// A hostile commander (tests/cmd_fuzz.py, Cyclone DDS) floods the plate's command
 /// topics with 3 000 bad messages (NaN, infinite and huge numbers, non-unit quaternions,
 /// out-of-plane motions, and another type under cmd_pose's name, whose bytes do not
-/// decode), then commands a good pose: every step succeeds, none takes longer for the
-/// flood than MAX_TAKES messages a topic, and the good pose is reached (issue 33).
+/// decode), then commands a good pose: every step succeeds, no bad value reaches the
+/// plate, and the good pose lands within 20 coupling steps of the flood's end
+/// (issue 33).
 #[test]
 fn a_flood_of_bad_commands_is_ignored_and_a_good_one_still_lands() {
     if !dds_allowed("a_flood_of_bad_commands_is_ignored_and_a_good_one_still_lands") {
@@ -320,13 +321,27 @@ fn a_flood_of_bad_commands_is_ignored_and_a_good_one_still_lands() {
         .stderr(Stdio::inherit())
         .spawn()
         .expect("start the Cyclone DDS commander");
+    // The commander says when its flood is out; count the steps from then.
+    let flooded = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let stdout = child.stdout.take().unwrap();
+    let seen = flooded.clone();
+    let reader = std::thread::spawn(move || {
+        for line in BufReader::new(stdout).lines().map_while(Result::ok) {
+            if line.contains("\"flooded\"") {
+                seen.store(true, std::sync::atomic::Ordering::SeqCst);
+            }
+        }
+    });
     let deadline = Instant::now() + Duration::from_secs(60);
-    let (mut moved, mut steps) = (false, 0);
+    let (mut moved, mut steps, mut after) = (false, 0, 0);
     while Instant::now() < deadline {
         let t = c.time();
         c.do_step(t, 0.001)
             .unwrap_or_else(|e| panic!("step {steps} failed under the flood: {e}"));
         steps += 1;
+        if flooded.load(std::sync::atomic::Ordering::SeqCst) {
+            after += 1;
+        }
         let p = c.outputs().poses[plate];
         assert!(
             p.position
@@ -345,15 +360,22 @@ fn a_flood_of_bad_commands_is_ignored_and_a_good_one_still_lands() {
         std::thread::sleep(Duration::from_millis(5));
     }
     child.kill().unwrap();
-    let out = child.wait_with_output().unwrap();
-    let said = String::from_utf8_lossy(&out.stdout);
+    child.wait().unwrap();
+    reader.join().unwrap();
     assert!(
-        said.contains("\"flooded\""),
-        "the commander did not flood: {said}"
+        flooded.load(std::sync::atomic::Ordering::SeqCst),
+        "the commander did not flood"
     );
     assert!(
         moved,
         "the good pose did not land (plate at {x0:?}, {steps} steps)"
     );
-    println!("3000 bad commands ignored, the good pose landed after {steps} steps");
+    assert!(
+        after <= 20,
+        "the good pose landed {after} steps after the flood"
+    );
+    println!(
+        "3000 bad commands ignored, the good pose landed {after} steps after the flood \
+         ({steps} in all)"
+    );
 }

@@ -180,12 +180,11 @@ static void op_step(Slot *s) {
       bad = !(fabs(tt - t) <= 1e-9 * fmax(fabs(t), 1.0));
       break;
     case 1: {
-      /* A step that is no step: NaN, infinite, negative, zero; or a denormal one,
-       * which is valid and takes no sub-step. */
+      /* A step that is no step: NaN, infinite, negative, zero, or one below the
+       * time resolution (a denormal). */
       static const double STEPS[] = {NAN, INFINITY, -INFINITY, -1.0, 0.0, -0.0, 5e-324};
-      unsigned k = pick(7);
-      step = STEPS[k];
-      bad = k < 6;
+      step = STEPS[pick(7)];
+      bad = 1;
       break;
     }
     case 2:
@@ -307,10 +306,13 @@ static void op_motion(Slot *s) {
   m.position[1] = 0.1;
   m.orientation[0] = 1.0;
   m.velocity[0] = pick(2) ? 0.05 : 0.0;
-  unsigned mode = pick(4);
+  unsigned mode = pick(5);
   if (mode == 1) m.velocity[pick(3)] = BAD[pick(3)];
   if (mode == 2) m.orientation[0] = 0.0;
-  size_t idx = pick(5), n = 0;
+  /* Valid, but fast enough to drive the plate through the tank's wall within a few
+   * sub-steps: the next do_step fails part-way (SOLVER_ERROR) and must roll back. */
+  if (mode == 4) m.velocity[0] = 50.0;
+  size_t idx = mode == 4 ? 3 /* the plate */ : pick(5), n = 0;
   uint8_t *before = h ? snapshot(h, &n) : NULL;
   IsphStatus st = known(isph_set_body_motion(h, idx, mode == 3 ? NULL : &m), "set_body_motion");
   if (h != NULL && s->ok && s->life != TERMINATED && mode == 3)
@@ -394,7 +396,8 @@ static void op_state(Slot *s) {
   if (st == ISPH_STATUS_OK && h != NULL) {
     size_t m = 0;
     uint8_t *now = snapshot(h, &m);
-    /* The restored time and particles are the buffer's; the coupling-step count too. */
+    /* The restored state has the buffer's size (restoring sorts the particles by cell
+     * again, so its bytes may come in another order). */
     CHECK(now != NULL && m == len, "restored state size %zu of %zu", m, len);
     free(now);
   }
@@ -474,6 +477,12 @@ int main(int argc, char **argv) {
   keep_saved(0, NULL, 0);
   keep_saved(1, NULL, 0);
   free(case_b_text);
+  /* The run must have met the paths it checks: steps taken, and steps that failed
+   * part-way and were rolled back. */
+  if (calls >= 1000) {
+    CHECK(steps_ok > 0, "no step was taken");
+    CHECK(seen[ISPH_STATUS_SOLVER_ERROR] > 0, "no step failed part-way: the rollback went untested");
+  }
   printf("abi_fuzz: %ld calls, %ld checks, %d failed; %ld steps taken; statuses", n_calls,
          n_checks, failures, steps_ok);
   for (int i = 0; i <= ISPH_STATUS_CG_NOT_CONVERGED; ++i) printf(" %d:%ld", i, seen[i]);

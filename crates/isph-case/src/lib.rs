@@ -315,6 +315,21 @@ impl LoadedCase {
                     ),
                 ));
             }
+            // Fixed steps stay fixed (and the FMU's fixedInternalStepSize true) only on
+            // a grid of whole steps.
+            let k = (g / c.dt()).round();
+            if c.stepping() == crate::schema::Stepping::Fixed
+                && !(k >= 1.0 && (g - k * c.dt()).abs() <= 1e-9 * g)
+            {
+                return Err(self.invalid(
+                    "time.grid",
+                    format!(
+                        "with fixed steps must be a whole number of steps of time.dt = {} s, \
+                         got {g}",
+                        c.dt()
+                    ),
+                ));
+            }
         }
         if let Some(cfl) = c.time.cfl {
             let max = crate::schema::MAX_CFL;

@@ -566,3 +566,33 @@ fn fuzz_findings_are_refused_with_their_key() {
     };
     assert!(e.to_string().contains("neighbour grid"), "{e}");
 }
+
+#[test]
+fn a_time_grid_is_positive_and_whole_steps_with_fixed_steps() {
+    assert_eq!(
+        load_str(HYDRO, &["time.grid=0.01".into()]).unwrap().grid(),
+        0.01
+    );
+    assert_eq!(load_str(HYDRO, &[]).unwrap().grid(), 1e-3);
+    for (bad, why) in [
+        ("time.grid=0", "time.grid"),
+        ("time.grid=1e-9", "time.dt / 1000"),
+        ("time.grid=inf", "finite"),
+    ] {
+        let e = load_str(HYDRO, &[bad.into()]).unwrap_err().to_string();
+        assert!(e.contains("time.grid") && e.contains(why), "{bad}: {e}");
+    }
+    let fixed = |g: &str| {
+        load_str(
+            HYDRO,
+            &[
+                "time.stepping=\"fixed\"".into(),
+                "time.dt=1e-3".into(),
+                format!("time.grid={g}"),
+            ],
+        )
+    };
+    assert!(fixed("0.005").is_ok());
+    let e = fixed("0.0015").unwrap_err().to_string();
+    assert!(e.contains("whole number of steps"), "{e}");
+}

@@ -47,7 +47,10 @@ impl TimeGrid {
 
     /// The index of the point `t` lies on, within `tolerance`, if any.
     pub(crate) fn index_of(&self, t: f64) -> Option<f64> {
-        let k = (t / self.spacing).round();
+        let k = match self.per_second {
+            Some(n) => (t * n).round(),
+            None => (t / self.spacing).round(),
+        };
         ((t - self.at(k)).abs() <= self.tolerance(t)).then_some(k)
     }
 

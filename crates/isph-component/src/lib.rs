@@ -24,7 +24,7 @@ pub mod writers;
 pub use cplugin::{CPlugin, ISPH_PLUGIN_ABI_VERSION, ISPH_PLUGIN_ENTRY};
 pub use error::ComponentError;
 pub use isph_core::BodyLoad;
-pub use plugin::{Inputs, ParticleView, Plugin, PluginError, PluginFactory};
+pub use plugin::{FreeSurface, Inputs, ParticleView, Plugin, PluginError, PluginFactory};
 
 use isph_case::LoadedCase;
 use isph_core::{Kind, Probe, ProbeKind, Solver, State};
@@ -160,7 +160,52 @@ impl RigidMotion {
             angular_velocity: [0.0; 3],
         }
     }
+
+    /// This motion checked for a run of `dimension` (2 or 3), its orientation scaled to
+    /// unit length: every value finite, the quaternion's norm within
+    /// [`MOTION_QUATERNION_TOLERANCE`] of 1 (float32 arithmetic upstream passes), and
+    /// in 2D in the x–y plane, rotating about z. The one check of every commanded
+    /// motion: the component's, the C ABI's, the FMU's and the adapters'. The error
+    /// says what is wrong.
+    pub fn checked(mut self, dimension: usize) -> Result<Self, String> {
+        let all = self
+            .position
+            .iter()
+            .chain(&self.orientation)
+            .chain(&self.velocity)
+            .chain(&self.angular_velocity);
+        if !all.clone().all(|v| v.is_finite()) {
+            return Err("it is not finite".into());
+        }
+        let n = self.orientation.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if (n - 1.0).abs() > MOTION_QUATERNION_TOLERANCE {
+            return Err(format!(
+                "its orientation is not a unit quaternion (norm {n})"
+            ));
+        }
+        self.orientation.iter_mut().for_each(|q| *q /= n);
+        if dimension == 2 {
+            let o = self.orientation;
+            if self.position[2] != 0.0
+                || self.velocity[2] != 0.0
+                || self.angular_velocity[0] != 0.0
+                || self.angular_velocity[1] != 0.0
+                || o[1] != 0.0
+                || o[2] != 0.0
+            {
+                return Err(
+                    "a 2D case takes motions in the x–y plane only (z = 0, rotation about z)"
+                        .into(),
+                );
+            }
+        }
+        Ok(self)
+    }
 }
+
+/// How far a commanded orientation's norm may lie from 1 ([`RigidMotion::checked`]
+/// scales it to 1).
+pub const MOTION_QUATERNION_TOLERANCE: f64 = 1e-3;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Life {
@@ -334,6 +379,13 @@ impl<const D: usize> Inner<D> {
         // round-off), or at t + h itself when that is off the grid.
         let g = self.grid;
         let end = g.snap(t + h);
+        if end - self.solver.time() <= g.tolerance(end) {
+            return Err(ComponentError::InvalidArgument(format!(
+                "step h = {h:e} s ends within the time resolution ({:e} s) of t = {t} s",
+                g.tolerance(end)
+            )));
+        }
+        let dt_ref = self.solver.params().time_stepping.dt_ref();
         let mut rep = StepReport::default();
         self.mean.iter_mut().for_each(|m| *m = BodyLoad::default());
         self.probe_sum.iter_mut().for_each(|m| *m = 0.0);
@@ -347,7 +399,17 @@ impl<const D: usize> Inner<D> {
             if end - now <= g.tolerance(end) {
                 break;
             }
-            let stop = g.next_after(now).min(end);
+            let mut stop = g.next_after(now).min(end);
+            // A call that ends or starts between grid points (off the grid, where
+            // nothing is promised bit for bit) steps across a grid point that would
+            // leave a sliver, a pressure spike (below), next to its end or start.
+            if stop < end {
+                if g.index_of(end).is_none() && end - stop < 0.5 * dt_ref {
+                    stop = end;
+                } else if g.index_of(now).is_none() && stop - now < 0.5 * dt_ref {
+                    stop = g.next_after(stop).min(end);
+                }
+            }
             let rem = stop - now;
             self.place_bodies(poses, span)?;
             // Reach the grid point in steps of about the solver's own size: when what
@@ -355,7 +417,7 @@ impl<const D: usize> Inner<D> {
             // rather than a full step and a sliver.
             // (Δt never exceeds the reference step, so far from the point the solver's
             // own Δt, an O(N) scan with CFL steps, need not be asked for.)
-            let near = rem < 2.0 * self.solver.params().time_stepping.dt_ref();
+            let near = rem < 2.0 * dt_ref;
             let limit = match near.then(|| self.solver.next_dt()) {
                 Some(next) if rem > next * (1.0 + 1e-6) && rem < 2.0 * next => 0.5 * rem,
                 _ => rem,
@@ -426,13 +488,6 @@ impl<const D: usize> Inner<D> {
     fn reset_mean(&mut self) {
         self.mean.clone_from(&self.solver.state().loads);
         self.probe_span = 0.0;
-    }
-
-    fn free_surface(&self) -> impl Iterator<Item = (Vector3<f64>, Vector3<f64>)> + '_ {
-        let p = self.solver.particles();
-        (0..p.len())
-            .filter(move |&i| p.kind[i] == Kind::Fluid && p.free_surface[i])
-            .map(move |i| (pad3(&p.pos[i]), pad3(&p.vel[i])))
     }
 }
 
@@ -691,40 +746,9 @@ impl Component {
         if !b.movable {
             return Err(ComponentError::NotMovable(b.name.clone()));
         }
-        let all = motion
-            .position
-            .iter()
-            .chain(&motion.orientation)
-            .chain(&motion.velocity)
-            .chain(&motion.angular_velocity);
-        if !all.clone().all(|v| v.is_finite()) {
-            return Err(ComponentError::InvalidArgument(format!(
-                "motion of `{}` is not finite",
-                b.name
-            )));
-        }
-        let qn = motion.orientation.iter().map(|v| v * v).sum::<f64>().sqrt();
-        if (qn - 1.0).abs() > 1e-6 {
-            return Err(ComponentError::InvalidArgument(format!(
-                "orientation of `{}` must be a unit quaternion (norm {qn})",
-                b.name
-            )));
-        }
-        if self.meta.dimension == 2 {
-            let o = motion.orientation;
-            let bad = motion.position[2] != 0.0
-                || motion.velocity[2] != 0.0
-                || motion.angular_velocity[0] != 0.0
-                || motion.angular_velocity[1] != 0.0
-                || o[1] != 0.0
-                || o[2] != 0.0;
-            if bad {
-                return Err(ComponentError::InvalidArgument(format!(
-                    "2D motion of `{}` must stay in the x–y plane and rotate about z",
-                    b.name
-                )));
-            }
-        }
+        let motion = motion.checked(self.meta.dimension).map_err(|why| {
+            ComponentError::InvalidArgument(format!("motion of `{}`: {why}", b.name))
+        })?;
         self.poses[body] = motion;
         Ok(())
     }
@@ -758,7 +782,10 @@ impl Component {
     }
 
     /// Advance from `t` (which must be the current time) exactly to `t + h`, with as
-    /// many solver sub-steps as the case's Δt needs. Plugins run before and after.
+    /// many solver sub-steps as the case's Δt needs, each ending at or before the next
+    /// point of the case's time grid (`time.grid`); an end within round-off of a grid
+    /// point lands on it, and a step whose end would not move the clock is refused.
+    /// Plugins run before and after.
     ///
     /// On a solver error the component rolls back to `t`: nothing is lost, and the
     /// caller may retry (e.g. with a smaller `h`) or stop.
@@ -835,7 +862,7 @@ impl Component {
 
     /// Number of free-surface fluid particles now.
     pub fn free_surface_count(&self) -> usize {
-        with_sim!(self, s => s.free_surface().count())
+        self.particles().free_surface().count()
     }
 
     /// Copy the free-surface particles into caller buffers, 3 components each (z = 0 in
@@ -856,12 +883,10 @@ impl Component {
                 vel.len()
             )));
         }
-        with_sim!(self, s => {
-            for (k, (x, u)) in s.free_surface().enumerate() {
-                pos[3 * k..3 * k + 3].copy_from_slice(x.as_slice());
-                vel[3 * k..3 * k + 3].copy_from_slice(u.as_slice());
-            }
-        });
+        for (k, (x, u)) in self.particles().free_surface().enumerate() {
+            pos[3 * k..3 * k + 3].copy_from_slice(&x);
+            vel[3 * k..3 * k + 3].copy_from_slice(&u);
+        }
         Ok(n)
     }
 

@@ -15,6 +15,45 @@ pub enum ParticleView<'a> {
     D3(&'a Particles<3>),
 }
 
+impl<'a> ParticleView<'a> {
+    /// The free-surface fluid particles in particle order: (position, velocity), with
+    /// z = 0 in 2D. What the adapters publish and `Component::copy_free_surface`
+    /// copies; allocates nothing.
+    pub fn free_surface(&self) -> FreeSurface<'a> {
+        FreeSurface { view: *self, i: 0 }
+    }
+}
+
+/// Iterator over the free-surface fluid particles of a [`ParticleView`].
+#[derive(Debug, Clone)]
+pub struct FreeSurface<'a> {
+    view: ParticleView<'a>,
+    i: usize,
+}
+
+impl Iterator for FreeSurface<'_> {
+    type Item = ([f64; 3], [f64; 3]);
+    fn next(&mut self) -> Option<Self::Item> {
+        fn find<const D: usize>(p: &Particles<D>, i: &mut usize) -> Option<([f64; 3], [f64; 3])> {
+            while *i < p.len() {
+                let k = *i;
+                *i += 1;
+                if p.kind[k] == isph_core::Kind::Fluid && p.free_surface[k] {
+                    let (mut x, mut u) = ([0.0; 3], [0.0; 3]);
+                    x[..D].copy_from_slice(p.pos[k].as_slice());
+                    u[..D].copy_from_slice(p.vel[k].as_slice());
+                    return Some((x, u));
+                }
+            }
+            None
+        }
+        match self.view {
+            ParticleView::D2(p) => find(p, &mut self.i),
+            ParticleView::D3(p) => find(p, &mut self.i),
+        }
+    }
+}
+
 /// Body inputs a plugin may set before a step.
 pub struct Inputs<'a> {
     requests: &'a mut Vec<(usize, RigidMotion)>,

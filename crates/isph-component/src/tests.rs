@@ -525,3 +525,24 @@ fn coupling_sequences_on_the_grid_give_the_same_results_bit_for_bit() {
     // The times themselves are the grid's decimal ones.
     assert_eq!(base[18].0, 0.38);
 }
+
+/// A step below the time resolution would not move the clock (its end snaps back to the
+/// grid point the component is on): refused, nothing changed. A call ending off the
+/// grid works, and the next one takes the component back onto it.
+#[test]
+fn a_step_below_the_time_resolution_is_refused_and_off_grid_ends_work() {
+    let mut c = dam(&["particles.d0=0.02"]);
+    c.do_step(0.0, 0.01).unwrap();
+    let before = c.save_state().unwrap();
+    let e = c.do_step(c.time(), 1e-12).unwrap_err();
+    assert!(
+        matches!(e, ComponentError::InvalidArgument(_))
+            && e.to_string().contains("time resolution"),
+        "{e}"
+    );
+    assert!(c.save_state().unwrap() == before && c.time() == 0.01);
+    c.do_step(c.time(), 0.0101).unwrap();
+    assert_eq!(c.time(), 0.01 + 0.0101);
+    c.do_step(c.time(), 0.0099).unwrap();
+    assert_eq!(c.time(), 0.03, "back on the grid");
+}

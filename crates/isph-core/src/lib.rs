@@ -5,7 +5,7 @@
 //! - [`neighbours`]: cell-linked list with particles sorted by cell, CSR neighbour list.
 //! - [`ghosts`]: air ghosts over the free surface for the adjoint pressure gradient.
 //! - [`csr`], [`amg`], [`pcg`]: the PPE matrix, its preconditioners (Jacobi, the
-//!   smoothed-aggregation AMG) and the CG with deterministic reductions; pcg uses amg,
+//!   geometric-aggregation AMG) and the CG with deterministic reductions; pcg uses amg,
 //!   neither imports the other otherwise.
 //! - [`solver`]: the projection step with the α-relaxed PPE (Eq. (3.9)).
 //! - [`probes`]: pressure, density, water level and surge-front probes.

@@ -498,10 +498,17 @@ impl<const D: usize> Solver<D> {
 
     /// Put back `committed`, a copy of this solver's state taken between two steps,
     /// after a failed step: as it was, its particle order, densities and flags
-    /// included, so that the failure leaves no trace. Nothing between steps reads the
-    /// neighbour lists (the probes scan the particles), and the next step begins with
-    /// its own search, so none is done here.
+    /// included, so that the failure leaves no trace. The next step begins with its
+    /// own neighbour search, so none is done here: until then the neighbour list is
+    /// the failed step's (only [`Self::n_pairs`] reads it between steps; the probes
+    /// scan the particles).
     pub fn rollback(&mut self, committed: &State<D>) {
+        debug_assert!(
+            committed.particles.len() as u64 + committed.n_lost
+                == self.state.particles.len() as u64 + self.state.n_lost
+                && committed.loads.len() == self.state.loads.len(),
+            "a rollback to a state of another solver"
+        );
         self.state.clone_from(committed);
     }
 

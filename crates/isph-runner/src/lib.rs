@@ -304,7 +304,10 @@ pub fn run_with(
     let mut error: Option<isph_component::ComponentError> = None;
     let mut ckpt_error: Option<isph_io::IoError> = None;
     let (mut k_probe, mut k_frame) = (1u64, 1u64);
-    while comp.time() < end - tol {
+    // The end is reached within the component's time resolution (a relative 1e-9,
+    // Component::do_step), so that a time.end a hair off its grid ends the run.
+    let end_tol = tol.max(1e-9 * end.abs().max(1.0));
+    while comp.time() < end - end_tol {
         let t = comp.time();
         // Couple at the next output time: probe or frame, whichever comes first.
         while k_probe as f64 * probe_dt <= t + tol {
