@@ -4,7 +4,7 @@
 use crate::model::{self, Kind, Param, Start, Var};
 use isph_case::{LoadedCase, Turbulence, TurbulenceModel};
 use isph_component::{Component, ComponentError, Metadata, RigidMotion};
-use isph_core::SolverError;
+use isph_component::SolverError;
 use std::ffi::CString;
 use std::path::{Path, PathBuf};
 

@@ -23,7 +23,7 @@ pub mod writers;
 
 pub use cplugin::{CPlugin, ISPH_PLUGIN_ABI_VERSION, ISPH_PLUGIN_ENTRY};
 pub use error::ComponentError;
-pub use isph_core::BodyLoad;
+pub use isph_core::{BodyLoad, SolverError};
 pub use plugin::{FreeSurface, Inputs, ParticleView, Plugin, PluginError, PluginFactory};
 
 use isph_case::LoadedCase;
