@@ -3,8 +3,8 @@
 
 use crate::model::{self, Kind, Param, Start, Var};
 use isph_case::{LoadedCase, Turbulence, TurbulenceModel};
-use isph_component::{Component, ComponentError, Metadata, RigidMotion};
 use isph_component::SolverError;
+use isph_component::{Component, ComponentError, Metadata, RigidMotion};
 use std::ffi::CString;
 use std::path::{Path, PathBuf};
 

@@ -32,6 +32,7 @@ use iceoryx2::prelude::*;
 use isph_case::{Iceoryx2Settings, PluginSpec};
 use isph_component::{
     Inputs, Metadata, Outputs, ParticleView, Plugin, PluginError, PluginFactory, RigidMotion,
+    WarnOnce,
 };
 use std::fmt::Display;
 use std::time::{Duration, Instant};
@@ -185,11 +186,7 @@ pub struct Iox2Plugin {
     /// Latest motion per body not yet applied.
     pending: Vec<Option<RigidMotion>>,
     /// Bodies (or bad indices) already reported as not movable.
-    warned: Vec<u32>,
-    /// Whether a command for a step not yet published was reported.
-    warned_future: bool,
-    /// Bad motions already reported (body and fault).
-    warned_motion: Vec<String>,
+    warned: WarnOnce,
     load_buf: Vec<BodyLoadV1>,
     cleaned: u64,
 }
@@ -277,9 +274,7 @@ impl Iox2Plugin {
             command_event,
             _node: node,
             pending: vec![None; meta.bodies.len()],
-            warned: Vec::new(),
-            warned_future: false,
-            warned_motion: Vec::new(),
+            warned: WarnOnce::default(),
             load_buf: Vec::with_capacity(meta.bodies.len()),
             cleaned,
         })
@@ -393,14 +388,13 @@ impl Iox2Plugin {
             if c.step > step {
                 // No consumer can answer a step not yet published: a malformed command
                 // (it would also count as this step's go in lockstep).
-                if !self.warned_future {
-                    self.warned_future = true;
-                    eprintln!(
-                        "isph-iox2: ignoring a command for step {}, which is not published \
-                         yet (the newest is step {step}); logged once",
+                self.warned.warn("isph-iox2", "future step", || {
+                    format!(
+                        "ignoring a command for step {}, which is not published yet (the \
+                         newest is step {step})",
                         c.step
-                    );
-                }
+                    )
+                });
                 continue;
             }
             if c.flags & COMMAND_MOTION != 0 {
@@ -418,41 +412,33 @@ impl Iox2Plugin {
                         match m.checked(meta.dimension) {
                             Ok(m) => self.pending[c.body as usize] = Some(m),
                             Err(why) => {
-                                let key = format!(
-                                    "{} {}",
-                                    c.body,
-                                    why.chars()
-                                        .take_while(|c| !c.is_ascii_digit())
-                                        .collect::<String>()
-                                );
-                                if !self.warned_motion.contains(&key) {
-                                    eprintln!(
-                                        "isph-iox2: ignoring a command for body {} `{}`: {why}; \
-                                         logged once",
+                                let key = format!("motion {} {}", c.body, WarnOnce::kind(&why));
+                                self.warned.warn("isph-iox2", &key, || {
+                                    format!(
+                                        "ignoring a command for body {} `{}`: {why}",
                                         c.body, b.name
-                                    );
-                                    self.warned_motion.push(key);
-                                }
+                                    )
+                                });
                             }
                         }
                     }
                     other => {
-                        if !self.warned.contains(&c.body) {
-                            self.warned.push(c.body);
-                            match other {
-                                Some(b) => eprintln!(
-                                    "isph-iox2: ignoring commands for body {} `{}`: it is not \
-                                     movable (set `movable = true` in the case); logged once",
+                        let n = meta.bodies.len();
+                        self.warned.warn(
+                            "isph-iox2",
+                            &format!("body {}", c.body),
+                            || match other {
+                                Some(b) => format!(
+                                    "ignoring commands for body {} `{}`: it is not movable (set \
+                                 `movable = true` in the case)",
                                     c.body, b.name
                                 ),
-                                None => eprintln!(
-                                    "isph-iox2: ignoring commands for body {}: the case has \
-                                     {} bodies; logged once",
-                                    c.body,
-                                    meta.bodies.len()
+                                None => format!(
+                                    "ignoring commands for body {}: the case has {n} bodies",
+                                    c.body
                                 ),
-                            }
-                        }
+                            },
+                        );
                     }
                 }
             }

@@ -3,7 +3,7 @@
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use isph_case::{Iceoryx2Settings, PluginSpec};
-use std::path::PathBuf;
+use isph_runner::adapter::AdapterRunArgs;
 
 /// Run an isph case and publish its probes, body loads and free surface over iceoryx2
 /// shared memory after every coupling step (docs/iceoryx2.md).
@@ -19,16 +19,12 @@ enum Command {
     /// Run a case: writes probes.csv, summary.json and frames to --out as `isph run`
     /// does, and publishes every coupling step.
     Run {
-        /// The case file (TOML).
-        case: PathBuf,
+        #[command(flatten)]
+        common: AdapterRunArgs,
         /// Service-name prefix (default: the case's iceoryx2 plugin entry, else
         /// `isph/<case name>`).
         #[arg(long)]
         prefix: Option<String>,
-        /// Coupling step (s): publish (and, in lockstep, wait) this often. Sets
-        /// `output.probe_interval`, so probes.csv has one row per coupling step.
-        #[arg(long, value_name = "S")]
-        coupling_dt: Option<f64>,
         /// Wait for the consumer's command before each coupling step.
         #[arg(long)]
         lockstep: bool,
@@ -38,15 +34,6 @@ enum Command {
         /// Do not publish the free-surface particles.
         #[arg(long)]
         no_free_surface: bool,
-        /// Output directory (created). Default: out/<case name>.
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Override a case key by its dotted path (repeatable).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
-        /// Worker threads (default: all cores). Results do not depend on it.
-        #[arg(long)]
-        threads: Option<usize>,
     },
 }
 
@@ -59,21 +46,15 @@ fn main() -> std::process::ExitCode {
 
 fn run_main() -> Result<()> {
     let Command::Run {
-        case,
+        common,
         prefix,
-        coupling_dt,
         lockstep,
         timeout,
         no_free_surface,
-        out,
-        mut set,
-        threads,
     } = Cli::parse().command;
-    if let Some(dt) = coupling_dt {
-        set.push(format!("output.probe_interval={dt}"));
-    }
-    let mut loaded =
-        isph_case::load_file(&case, &set).with_context(|| format!("case {}", case.display()))?;
+    let mut loaded = common
+        .load()
+        .with_context(|| format!("case {}", common.case.display()))?;
     // The case's own iceoryx2 entry, or a new one; flags override its settings.
     let s = loaded.case.plugin_or_insert(
         |p| match p {
@@ -100,8 +81,6 @@ fn run_main() -> Result<()> {
     if no_free_surface {
         s.free_surface = false;
     }
-    let out = out.unwrap_or_else(|| PathBuf::from("out").join(&loaded.name));
-    let factory = isph_iox2::Iox2Factory;
-    isph_runner::run_in_pool(&loaded, case.parent(), &out, threads, true, &[&factory])?;
+    common.run(&loaded, &isph_iox2::Iox2Factory)?;
     Ok(())
 }

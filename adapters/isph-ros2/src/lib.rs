@@ -23,6 +23,7 @@ pub mod msgs;
 use isph_case::{PluginSpec, Ros2Settings};
 use isph_component::{
     Inputs, Metadata, Outputs, ParticleView, Plugin, PluginError, PluginFactory, RigidMotion,
+    WarnOnce,
 };
 use msgs::*;
 use ros2_client::qos::{Durability, History, WhenFull};
@@ -225,7 +226,7 @@ pub struct Ros2Plugin {
     clock: Option<Publisher<Clock>>,
     layout: Publisher<StringMsg>,
     cmds: Vec<BodyCmd>,
-    warned: Vec<String>,
+    warned: WarnOnce,
     _node: Node,
     _ctx: Context,
 }
@@ -345,7 +346,7 @@ impl Ros2Plugin {
             clock,
             layout,
             cmds,
-            warned: Vec::new(),
+            warned: WarnOnce::default(),
             _node: node,
             _ctx: ctx,
         })
@@ -358,10 +359,7 @@ impl Ros2Plugin {
 
     /// Report a problem once per key on stderr; the run goes on.
     fn warn_once(&mut self, key: &str, msg: impl FnOnce() -> String) {
-        if !self.warned.iter().any(|k| k == key) {
-            self.warned.push(key.to_string());
-            eprintln!("isph-ros2: {} (reported once)", msg());
-        }
+        self.warned.warn("isph-ros2", key, msg);
     }
 
     fn header(&self, t: f64) -> Header {
@@ -488,7 +486,7 @@ impl Ros2Plugin {
         for (b, why) in warnings {
             // One report per body and kind of fault (its text up to the first digit, so
             // that a norm or a byte count does not make every message new).
-            let kind: String = why.chars().take_while(|c| !c.is_ascii_digit()).collect();
+            let kind = WarnOnce::kind(&why);
             self.warn_once(&format!("cmd {b} {kind}"), || {
                 format!("ignoring a command for body `{b}`: {why}")
             });

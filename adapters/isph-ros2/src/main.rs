@@ -3,7 +3,7 @@
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use isph_case::{PluginSpec, Ros2Settings};
-use std::path::PathBuf;
+use isph_runner::adapter::AdapterRunArgs;
 
 /// Run an isph case and publish its probes, body wrenches, free surface and clock as
 /// ROS 2 topics after every coupling step (docs/ros2.md).
@@ -19,8 +19,8 @@ enum Command {
     /// Run a case: writes probes.csv, summary.json and frames to --out as `isph run`
     /// does, and publishes every coupling step.
     Run {
-        /// The case file (TOML).
-        case: PathBuf,
+        #[command(flatten)]
+        common: AdapterRunArgs,
         /// ROS namespace of the topics (default: the case's ros2 plugin entry, else
         /// /isph).
         #[arg(long)]
@@ -31,18 +31,6 @@ enum Command {
         /// `header.frame_id` of the messages (default isph_world).
         #[arg(long)]
         frame_id: Option<String>,
-        /// Coupling step (s): publish this often. Sets `output.probe_interval`.
-        #[arg(long, value_name = "S")]
-        coupling_dt: Option<f64>,
-        /// Output directory (created). Default: out/<case name>.
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Override a case key by its dotted path (repeatable).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
-        /// Worker threads (default: all cores). Results do not depend on it.
-        #[arg(long)]
-        threads: Option<usize>,
     },
 }
 
@@ -55,20 +43,14 @@ fn main() -> std::process::ExitCode {
 
 fn run_main() -> Result<()> {
     let Command::Run {
-        case,
+        common,
         namespace,
         domain_id,
         frame_id,
-        coupling_dt,
-        out,
-        mut set,
-        threads,
     } = Cli::parse().command;
-    if let Some(dt) = coupling_dt {
-        set.push(format!("output.probe_interval={dt}"));
-    }
-    let mut loaded =
-        isph_case::load_file(&case, &set).with_context(|| format!("case {}", case.display()))?;
+    let mut loaded = common
+        .load()
+        .with_context(|| format!("case {}", common.case.display()))?;
     // The case's own ros2 entry, or a new one; flags override its settings.
     let s = loaded.case.plugin_or_insert(
         |p| match p {
@@ -95,8 +77,6 @@ fn run_main() -> Result<()> {
         }
         s.frame_id = f;
     }
-    let out = out.unwrap_or_else(|| PathBuf::from("out").join(&loaded.name));
-    let factory = isph_ros2::Ros2Factory;
-    isph_runner::run_in_pool(&loaded, case.parent(), &out, threads, true, &[&factory])?;
+    common.run(&loaded, &isph_ros2::Ros2Factory)?;
     Ok(())
 }

@@ -19,12 +19,14 @@ pub mod ffi;
 mod grid;
 mod plugin;
 mod state;
+mod warn;
 pub mod writers;
 
 pub use cplugin::{CPlugin, ISPH_PLUGIN_ABI_VERSION, ISPH_PLUGIN_ENTRY};
 pub use error::ComponentError;
 pub use isph_core::{BodyLoad, SolverError};
 pub use plugin::{FreeSurface, Inputs, ParticleView, Plugin, PluginError, PluginFactory};
+pub use warn::WarnOnce;
 
 use isph_case::LoadedCase;
 use isph_core::{Kind, Probe, ProbeKind, Solver, State};

@@ -3,6 +3,7 @@
 //! behind the adapters' own binaries (`isph-iox2 run`), which add their plugin kinds.
 #![warn(missing_docs)]
 
+pub mod adapter;
 pub mod calibrate;
 pub mod checkpoint;
 
