@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Wall models of the exact projection: hydrostatic balance against near-wall locking
-(issue 2 diagnosis, ARCHITECTURE.md, "Exact projection").
+(issue 2 diagnosis, docs/research/2026-12-21-architecture-record.md, "Exact projection").
 
 The exact projection (ppe.exact_projection, crates/isph-core/src/solver.rs) maps the
 predicted fluid velocity u* to u = u* - G q with D G q = D u*, G = -D^T, where D is
