@@ -256,28 +256,24 @@ impl Consumer {
     pub fn send(&self, step: u64, motions: &[(u32, BodyCommandV1)]) -> Result<(), Iox2Error> {
         let n = motions.len();
         if n == 0 {
-            let c = BodyCommandV1 {
+            let go = BodyCommandV1 {
                 step,
                 flags: COMMAND_LAST,
                 orientation: [1.0, 0.0, 0.0, 0.0],
                 ..Default::default()
             };
-            self.commands
-                .send_copy(c)
-                .map_err(ipc("send on", &self.names.commands))?;
+            return self.send_raw(&[go]);
         }
-        for (k, (body, m)) in motions.iter().enumerate() {
-            let mut c = *m;
-            c.step = step;
-            c.body = *body;
-            c.flags = COMMAND_MOTION | if k + 1 == n { COMMAND_LAST } else { 0 };
-            self.commands
-                .send_copy(c)
-                .map_err(ipc("send on", &self.names.commands))?;
-        }
-        self.command_event
-            .notify()
-            .map_err(ipc("notify", &self.names.command_event))?;
-        Ok(())
+        let commands: Vec<BodyCommandV1> = motions
+            .iter()
+            .enumerate()
+            .map(|(k, (body, m))| BodyCommandV1 {
+                step,
+                body: *body,
+                flags: COMMAND_MOTION | if k + 1 == n { COMMAND_LAST } else { 0 },
+                ..*m
+            })
+            .collect();
+        self.send_raw(&commands)
     }
 }

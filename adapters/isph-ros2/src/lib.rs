@@ -422,49 +422,13 @@ impl Ros2Plugin {
     fn take_commands(&mut self, out: &Outputs, inputs: &mut Inputs<'_>) {
         let mut warnings: Vec<(String, String)> = Vec::new();
         for c in self.cmds.iter_mut() {
-            let mut pose = None;
-            let mut fresh = false;
-            // Take what is waiting, the newest last; a message that does not decode is
-            // skipped (and reported once), so that a peer publishing another type under
-            // the topic's name can neither stop the run nor hide the good commands
-            // behind it. At most MAX_TAKES a step: a flood cannot hold the step up.
-            for _ in 0..MAX_TAKES {
-                match c.pose.take() {
-                    Ok(Some((m, _))) => {
-                        pose = Some(m.pose);
-                        fresh = true;
-                    }
-                    Ok(None) => break,
-                    Err(e) => {
-                        let undecodable =
-                            matches!(e, ros2_client::ReadError::Deserialization { .. });
-                        warnings.push((c.name.clone(), format!("cmd_pose: {e}")));
-                        // Only an undecodable sample is consumed; any other error
-                        // (the DDS threads gone) would come back at once.
-                        if !undecodable {
-                            break;
-                        }
-                    }
-                }
-            }
-            for _ in 0..MAX_TAKES {
-                match c.twist.take() {
-                    Ok(Some((m, _))) => {
-                        c.last_twist = Some(m.twist);
-                        fresh = true;
-                    }
-                    Ok(None) => break,
-                    Err(e) => {
-                        let undecodable =
-                            matches!(e, ros2_client::ReadError::Deserialization { .. });
-                        warnings.push((c.name.clone(), format!("cmd_twist: {e}")));
-                        // Only an undecodable sample is consumed; any other error
-                        // (the DDS threads gone) would come back at once.
-                        if !undecodable {
-                            break;
-                        }
-                    }
-                }
+            let mut faults = Vec::new();
+            let pose = take_newest(&c.pose, "cmd_pose", &mut faults).map(|m| m.pose);
+            let twist = take_newest(&c.twist, "cmd_twist", &mut faults).map(|m| m.twist);
+            warnings.extend(faults.into_iter().map(|f| (c.name.clone(), f)));
+            let fresh = pose.is_some() || twist.is_some();
+            if twist.is_some() {
+                c.last_twist = twist;
             }
             if !fresh {
                 continue;
@@ -492,6 +456,33 @@ impl Ros2Plugin {
             });
         }
     }
+}
+
+/// The newest message waiting on `sub`, taking every one: a message that does not
+/// decode is skipped (its fault pushed to `faults`), so that a peer publishing another
+/// type under the topic's name can neither stop the run nor hide the good commands
+/// behind it. At most [`MAX_TAKES`] a call: a flood cannot hold the step up.
+fn take_newest<M: 'static + serde::de::DeserializeOwned>(
+    sub: &Subscription<M>,
+    topic: &str,
+    faults: &mut Vec<String>,
+) -> Option<M> {
+    let mut newest = None;
+    for _ in 0..MAX_TAKES {
+        match sub.take() {
+            Ok(Some((m, _))) => newest = Some(m),
+            Ok(None) => break,
+            Err(e) => {
+                faults.push(format!("{topic}: {e}"));
+                // Only an undecodable sample is consumed; any other error (the DDS
+                // threads gone) would come back at once.
+                if !matches!(e, ros2_client::ReadError::Deserialization { .. }) {
+                    break;
+                }
+            }
+        }
+    }
+    newest
 }
 
 /// The most messages taken from one command topic per coupling step.
