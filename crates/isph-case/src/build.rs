@@ -1,10 +1,11 @@
 //! From a validated case to the solver's parameters, particles and probes.
 
-use crate::schema::{Case, ProbeSpec};
+use crate::defaults;
+use crate::schema::{Case, PreconditionerKind, ProbeSpec, SchemeKind, Stepping, SurfaceTest};
 use crate::{CaseError, LoadedCase};
 use isph_core::{
-    Aabb, CgParams, Kind, Params, Particles, Probe, ProbeKind, Scheme, Smagorinsky,
-    SurfaceCriterion, TimeStepping, NO_BODY,
+    Aabb, CgParams, Kind, Limits, Params, Particles, Preconditioner, Probe, ProbeKind, Scheme,
+    Smagorinsky, SurfaceCriterion, TimeStepping, NO_BODY,
 };
 use nalgebra::SVector;
 
@@ -58,6 +59,105 @@ pub fn estimate_memory_bytes(n_particles: usize, dim: usize, h_over_d0: f64) -> 
 }
 
 impl LoadedCase {
+    /// The solver's parameters for dimension `D` (the case's `dimension`), every absent
+    /// key at its default ([`crate::defaults`]); unchecked ([`Params::validate`] checks
+    /// them, and [`LoadedCase::validate`] calls it).
+    pub fn params<const D: usize>(&self) -> Params<D> {
+        let c: &Case = &self.case;
+        let up = D - 1;
+        let d0 = c.particles.d0;
+        let h = c.particles.h_over_d0 * d0;
+        let layers = f64::from(c.particles.wall_layers);
+        let tank = Aabb {
+            min: vec_of::<D>(&c.tank.min),
+            max: vec_of::<D>(&c.tank.max),
+        };
+        let gravity = match &c.constants.gravity {
+            Some(g) => vec_of::<D>(g),
+            None => {
+                let mut g = SVector::<f64, D>::zeros();
+                g[up] = defaults::GRAVITY;
+                g
+            }
+        };
+        // Domain: the walls' outer box, two kernel supports of margin, and room above an
+        // open tank for splashes as high as the tank.
+        let margin = 6.0 * h + d0;
+        let mut domain = Aabb {
+            min: tank.min.map(|v| v - layers * d0 - margin),
+            max: tank.max.map(|v| v + layers * d0 + margin),
+        };
+        if !c.tank.lid {
+            domain.max[up] += tank.max[up] - tank.min[up];
+        }
+        let limits = {
+            let l = c.limits.clone().unwrap_or_default();
+            let extent = (0..D)
+                .map(|k| tank.max[k] - tank.min[k])
+                .fold(0.0, f64::max);
+            let free_fall = (2.0 * gravity.norm() * extent).sqrt();
+            Limits {
+                max_speed: l.max_speed.unwrap_or(
+                    (defaults::MAX_SPEED_OVER_FREE_FALL * free_fall).max(defaults::MAX_SPEED_FLOOR),
+                ),
+                energy_factor: l.energy_factor.unwrap_or(defaults::ENERGY_FACTOR),
+            }
+        };
+        Params {
+            d0,
+            h,
+            rho0: c.constants.rho0,
+            nu: c.constants.nu,
+            gravity,
+            alpha: c.ppe.alpha,
+            scheme: match c.scheme {
+                SchemeKind::Isph => {
+                    Scheme::isph(c.ppe.memory_fade.unwrap_or(defaults::MEMORY_FADE))
+                }
+                SchemeKind::Asai2012 => Scheme::ASAI_2012,
+            },
+            surface_criterion: match c.surface_test() {
+                SurfaceTest::NeighbourCount => SurfaceCriterion::NeighbourCount {
+                    threshold: c.free_surface.threshold.unwrap_or(if D == 2 {
+                        defaults::SURFACE_THRESHOLD_2D
+                    } else {
+                        defaults::SURFACE_THRESHOLD_3D
+                    }),
+                },
+                SurfaceTest::Density => SurfaceCriterion::Density {
+                    ratio: c
+                        .free_surface
+                        .density_ratio
+                        .unwrap_or(defaults::SURFACE_DENSITY_RATIO),
+                },
+            },
+            time_stepping: match c.stepping() {
+                Stepping::Cfl => TimeStepping::Cfl {
+                    cfl: c.cfl(),
+                    dt_max: c.dt(),
+                },
+                Stepping::Fixed => TimeStepping::Fixed { dt: c.dt() },
+            },
+            cg: CgParams {
+                tolerance: c.tolerance(),
+                alpha_tolerance: c.ppe.alpha_tolerance,
+                divergence_error: c.ppe.divergence_error,
+                max_iterations: c.ppe.max_iterations,
+                preconditioner: match c.ppe.preconditioner {
+                    PreconditionerKind::Jacobi => Preconditioner::Jacobi,
+                    PreconditionerKind::Amg => Preconditioner::Amg,
+                },
+            },
+            sps: c.turbulence.as_ref().map(|t| Smagorinsky {
+                cs: t.cs,
+                delta: t.delta_over_h * h,
+            }),
+            eta2_over_h2: defaults::ETA2_OVER_H2,
+            domain,
+            limits,
+        }
+    }
+
     /// Build the parameters, particles and probes for dimension `D` (which must equal
     /// the case's `dimension`).
     pub fn build<const D: usize>(&self) -> Result<Setup<D>, CaseError> {
@@ -74,15 +174,6 @@ impl LoadedCase {
         let tank = Aabb {
             min: vec_of::<D>(&c.tank.min),
             max: vec_of::<D>(&c.tank.max),
-        };
-        let layers = c.particles.wall_layers as f64;
-        let gravity = match &c.constants.gravity {
-            Some(g) => vec_of::<D>(g),
-            None => {
-                let mut g = SVector::<f64, D>::zeros();
-                g[up] = -9.81;
-                g
-            }
         };
         // Lattice cell counts of the inner tank.
         let mut n_in = [0i64; D];
@@ -233,81 +324,7 @@ impl LoadedCase {
                 reference: pad(spec.reference.as_deref().unwrap_or(&centre)),
             });
         }
-        // Domain: the walls' outer box, two kernel supports of margin, and room above an
-        // open tank for splashes as high as the tank.
-        let h = c.particles.h_over_d0 * d0;
-        let margin = 6.0 * h + d0;
-        let mut domain = Aabb {
-            min: tank.min.map(|v| v - layers * d0 - margin),
-            max: tank.max.map(|v| v + layers * d0 + margin),
-        };
-        if !c.tank.lid {
-            domain.max[up] += tank.max[up] - tank.min[up];
-        }
-        let threshold = c
-            .free_surface
-            .threshold
-            .unwrap_or(if D == 2 { 28 } else { 190 });
-        let params = Params {
-            d0,
-            h,
-            rho0: c.constants.rho0,
-            nu: c.constants.nu,
-            gravity,
-            alpha: c.ppe.alpha,
-            surface_threshold: threshold,
-            scheme: match c.scheme {
-                crate::schema::SchemeKind::Isph => Scheme::Isph {
-                    memory_fade: c
-                        .ppe
-                        .memory_fade
-                        .unwrap_or(crate::schema::DEFAULT_MEMORY_FADE),
-                },
-                crate::schema::SchemeKind::Asai2012 => Scheme::Asai2012,
-            },
-            surface_criterion: match c.surface_test() {
-                crate::schema::SurfaceTest::NeighbourCount => SurfaceCriterion::NeighbourCount,
-                crate::schema::SurfaceTest::Density => SurfaceCriterion::Density {
-                    ratio: c.free_surface.density_ratio.unwrap_or(0.95),
-                },
-            },
-            time_stepping: match c.stepping() {
-                crate::schema::Stepping::Cfl => TimeStepping::Cfl {
-                    cfl: c.cfl(),
-                    dt_max: c.dt(),
-                },
-                crate::schema::Stepping::Fixed => TimeStepping::Fixed { dt: c.dt() },
-            },
-            cg: CgParams {
-                tolerance: c.tolerance(),
-                alpha_tolerance: c.ppe.alpha_tolerance,
-                divergence_error: c.ppe.divergence_error,
-                max_iterations: c.ppe.max_iterations,
-                preconditioner: match c.ppe.preconditioner {
-                    crate::PreconditionerKind::Jacobi => isph_core::Preconditioner::Jacobi,
-                    crate::PreconditionerKind::Amg => isph_core::Preconditioner::Amg,
-                },
-            },
-            sps: c.turbulence.as_ref().map(|t| Smagorinsky {
-                cs: t.cs,
-                delta: t.delta_over_h * h,
-            }),
-            eta2_over_h2: 0.01,
-            domain,
-            limits: {
-                let l = c.limits.clone().unwrap_or_default();
-                let extent = (0..D)
-                    .map(|k| tank.max[k] - tank.min[k])
-                    .fold(0.0, f64::max);
-                let free_fall = (2.0 * gravity.norm() * extent).sqrt();
-                isph_core::Limits {
-                    max_speed: l.max_speed.unwrap_or((5.0 * free_fall).max(10.0)),
-                    energy_factor: l
-                        .energy_factor
-                        .unwrap_or(crate::schema::DEFAULT_ENERGY_FACTOR),
-                }
-            },
-        };
+        let params = self.params::<D>();
         let probes = c
             .probes
             .iter()

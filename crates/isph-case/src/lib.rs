@@ -10,11 +10,13 @@
 #![allow(clippy::needless_range_loop)]
 
 mod build;
+pub mod defaults;
 pub mod schema;
 
 pub use build::{estimate_memory_bytes, BodyInfo, Setup};
 pub use schema::*;
 
+use isph_core::Param;
 use std::path::Path;
 use thiserror::Error;
 
@@ -223,17 +225,11 @@ impl LoadedCase {
             }
             Ok(())
         };
-        positive("constants.rho0", c.constants.rho0)?;
-        if !(c.constants.nu.is_finite() && c.constants.nu >= 0.0) {
-            return Err(self.invalid(
-                "constants.nu",
-                format!("must be ≥ 0, got {}", c.constants.nu),
-            ));
-        }
         if let Some(g) = &c.constants.gravity {
             vec_len("constants.gravity", g)?;
         }
-        positive("particles.d0", c.particles.d0)?;
+        vec_len("tank.min", &c.tank.min)?;
+        vec_len("tank.max", &c.tank.max)?;
         let h_ratio = c.particles.h_over_d0;
         if !(MIN_H_OVER_D0..=MAX_H_OVER_D0).contains(&h_ratio) {
             return Err(self.invalid(
@@ -247,63 +243,31 @@ impl LoadedCase {
         if c.particles.wall_layers == 0 {
             return Err(self.invalid("particles.wall_layers", "at least one layer is needed"));
         }
-        if !(c.ppe.alpha.is_finite() && c.ppe.alpha >= 0.0) {
-            return Err(self.invalid("ppe.alpha", format!("must be ≥ 0, got {}", c.ppe.alpha)));
+        // The solver's parameters: their ranges are the core's rules
+        // (`isph_core::Params::validate`), named here by their keys.
+        let checked = if dim == 2 {
+            self.params::<2>().validate()
+        } else {
+            self.params::<3>().validate()
+        };
+        if let Err(e) = checked {
+            return Err(self.invalid(param_key(e.param), e.message));
         }
-        if !(c.tolerance() > 0.0 && c.tolerance() < 1.0) {
+        // What the case file alone can get wrong: keys that the scheme or the stepping
+        // it names has no use for.
+        if c.ppe.memory_fade.is_some() && c.scheme != SchemeKind::Isph {
             return Err(self.invalid(
-                "ppe.tolerance",
-                format!("must lie in (0, 1), got {}", c.tolerance()),
+                "ppe.memory_fade",
+                "only applies to scheme = \"isph\" (the paper's scheme has no pressure memory)",
             ));
         }
-        if !(c.ppe.alpha_tolerance > 0.0 && c.ppe.alpha_tolerance < 1.0) {
+        if c.time.cfl.is_some() && c.stepping() != Stepping::Cfl {
             return Err(self.invalid(
-                "ppe.alpha_tolerance",
-                format!("must lie in (0, 1), got {}", c.ppe.alpha_tolerance),
+                "time.cfl",
+                "only applies to CFL steps: remove it or set time.stepping = \"cfl\"",
             ));
-        }
-        if !(c.ppe.divergence_error.is_finite() && c.ppe.divergence_error >= 0.0) {
-            return Err(self.invalid(
-                "ppe.divergence_error",
-                format!("must be ≥ 0, got {}", c.ppe.divergence_error),
-            ));
-        }
-        if c.ppe.max_iterations == 0 {
-            return Err(self.invalid("ppe.max_iterations", "must be at least 1"));
-        }
-        if let Some(fade) = c.ppe.memory_fade {
-            if !(fade.is_finite() && fade >= 0.0) {
-                return Err(self.invalid(
-                    "ppe.memory_fade",
-                    format!("must be finite and non-negative, got {fade}"),
-                ));
-            }
-            if c.scheme != crate::schema::SchemeKind::Isph {
-                return Err(self.invalid(
-                    "ppe.memory_fade",
-                    "only applies to scheme = \"isph\" (the paper's scheme has no pressure memory)",
-                ));
-            }
-        }
-        if let Some(0) = c.free_surface.threshold {
-            return Err(self.invalid("free_surface.threshold", "must be at least 1"));
-        }
-        if let Some(r) = c.free_surface.density_ratio {
-            if !(r > 0.0 && r < 1.0) {
-                return Err(self.invalid(
-                    "free_surface.density_ratio",
-                    format!("must lie in (0, 1), got {r}"),
-                ));
-            }
-        }
-        if let Some(t) = &c.turbulence {
-            positive("turbulence.cs", t.cs)?;
-            positive("turbulence.delta_over_h", t.delta_over_h)?;
         }
         positive("time.end", c.time.end)?;
-        if let Some(dt) = c.time.dt {
-            positive("time.dt", dt)?;
-        }
         if let Some(g) = c.time.grid {
             // A grid far finer than the step would only cut every step into slivers.
             if !(g.is_finite() && g >= 1e-3 * c.dt()) {
@@ -318,8 +282,7 @@ impl LoadedCase {
             // Fixed steps stay fixed (and the FMU's fixedInternalStepSize true) only on
             // a grid of whole steps.
             let k = (g / c.dt()).round();
-            if c.stepping() == crate::schema::Stepping::Fixed
-                && !(k >= 1.0 && (g - k * c.dt()).abs() <= 1e-9 * g)
+            if c.stepping() == Stepping::Fixed && !(k >= 1.0 && (g - k * c.dt()).abs() <= 1e-9 * g)
             {
                 return Err(self.invalid(
                     "time.grid",
@@ -331,24 +294,10 @@ impl LoadedCase {
                 ));
             }
         }
-        if let Some(cfl) = c.time.cfl {
-            let max = crate::schema::MAX_CFL;
-            if !(cfl > 0.0 && cfl <= max) {
-                return Err(self.invalid("time.cfl", format!("must lie in (0, {max}], got {cfl}")));
-            }
-            if c.stepping() != crate::schema::Stepping::Cfl {
-                return Err(self.invalid(
-                    "time.cfl",
-                    "only applies to CFL steps: remove it or set time.stepping = \"cfl\"",
-                ));
-            }
-        }
         positive("output.probe_interval", c.output.probe_interval)?;
         if let Some(f) = c.output.frame_interval {
             positive("output.frame_interval", f)?;
         }
-        vec_len("tank.min", &c.tank.min)?;
-        vec_len("tank.max", &c.tank.max)?;
         for k in 0..dim {
             if c.tank.max[k] <= c.tank.min[k] {
                 return Err(self.invalid("tank.max", "every component must exceed tank.min"));
@@ -489,20 +438,6 @@ impl LoadedCase {
                 ProbeSpec::Front { .. } => {}
             }
         }
-        if let Some(l) = &c.limits {
-            for (key, v) in [
-                ("limits.max_speed", l.max_speed),
-                ("limits.energy_factor", l.energy_factor),
-            ] {
-                if let Some(v) = v {
-                    if v.is_nan() || v <= 0.0 {
-                        return Err(
-                            self.invalid(key, format!("must be positive (or inf), got {v}"))
-                        );
-                    }
-                }
-            }
-        }
         // The lattice the case asks for, before anything is allocated: the tank with
         // its wall layers, at d0 (an upper bound of fluid plus dummies).
         let d0 = c.particles.d0;
@@ -520,6 +455,31 @@ impl LoadedCase {
             ));
         }
         Ok(())
+    }
+}
+
+/// The case key of a solver parameter.
+fn param_key(p: Param) -> &'static str {
+    match p {
+        Param::D0 => "particles.d0",
+        Param::H | Param::Eta2OverH2 => "particles.h_over_d0",
+        Param::Rho0 => "constants.rho0",
+        Param::Nu => "constants.nu",
+        Param::Gravity => "constants.gravity",
+        Param::Alpha => "ppe.alpha",
+        Param::Tolerance => "ppe.tolerance",
+        Param::AlphaTolerance => "ppe.alpha_tolerance",
+        Param::DivergenceError => "ppe.divergence_error",
+        Param::MaxIterations => "ppe.max_iterations",
+        Param::Dt => "time.dt",
+        Param::Cfl => "time.cfl",
+        Param::SmagorinskyCs => "turbulence.cs",
+        Param::SmagorinskyDelta => "turbulence.delta_over_h",
+        Param::MemoryFade => "ppe.memory_fade",
+        Param::SurfaceThreshold => "free_surface.threshold",
+        Param::SurfaceDensityRatio => "free_surface.density_ratio",
+        Param::MaxSpeed => "limits.max_speed",
+        Param::EnergyFactor => "limits.energy_factor",
     }
 }
 

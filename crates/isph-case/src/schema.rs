@@ -1,6 +1,7 @@
 //! The case-file schema. Every table rejects unknown keys; enums are chosen by name;
 //! optional features are `Option`s (absent = off). Units are SI and given per field.
 
+use crate::defaults;
 use serde::{Deserialize, Serialize};
 
 /// A whole case file.
@@ -70,46 +71,36 @@ pub struct LimitsSpec {
     pub energy_factor: Option<f64>,
 }
 
-/// Default `limits.energy_factor`.
-pub const DEFAULT_ENERGY_FACTOR: f64 = 1.25;
-
 impl Case {
     /// `time.dt` or its scheme's default (s).
     pub fn dt(&self) -> f64 {
-        self.time.dt.unwrap_or(match self.scheme {
-            SchemeKind::Isph => 1e-3,
-            SchemeKind::Asai2012 => 1e-4,
-        })
+        self.time.dt.unwrap_or(self.scheme.defaults().dt)
     }
     /// `time.stepping` or its scheme's default.
     pub fn stepping(&self) -> Stepping {
-        self.time.stepping.unwrap_or(match self.scheme {
-            SchemeKind::Isph => Stepping::Cfl,
-            SchemeKind::Asai2012 => Stepping::Fixed,
-        })
+        self.time
+            .stepping
+            .unwrap_or(self.scheme.defaults().stepping)
     }
     /// `time.grid` or `time.dt` (s).
     pub fn grid(&self) -> f64 {
         self.time.grid.unwrap_or_else(|| self.dt())
     }
-    /// `time.cfl` or `DEFAULT_CFL`.
+    /// `time.cfl` or [`defaults::CFL`].
     pub fn cfl(&self) -> f64 {
-        self.time.cfl.unwrap_or(DEFAULT_CFL)
+        self.time.cfl.unwrap_or(defaults::CFL)
     }
-    /// `ppe.tolerance` or its scheme's default (1e-6 for the increment of
-    /// `scheme = "isph"`, 1e-9 for the paper's whole-pressure solve).
+    /// `ppe.tolerance` or its scheme's default.
     pub fn tolerance(&self) -> f64 {
-        self.ppe.tolerance.unwrap_or(match self.scheme {
-            SchemeKind::Isph => 1e-6,
-            SchemeKind::Asai2012 => 1e-9,
-        })
+        self.ppe
+            .tolerance
+            .unwrap_or(self.scheme.defaults().tolerance)
     }
     /// `free_surface.criterion` or its scheme's default.
     pub fn surface_test(&self) -> SurfaceTest {
-        self.free_surface.criterion.unwrap_or(match self.scheme {
-            SchemeKind::Isph => SurfaceTest::Density,
-            SchemeKind::Asai2012 => SurfaceTest::NeighbourCount,
-        })
+        self.free_surface
+            .criterion
+            .unwrap_or(self.scheme.defaults().surface_test)
     }
 }
 
@@ -118,10 +109,10 @@ impl Case {
 #[serde(deny_unknown_fields)]
 pub struct Constants {
     /// Fluid density ρ0 (kg/m³). Default 1000.
-    #[serde(default = "default_rho0")]
+    #[serde(default = "defaults::rho0")]
     pub rho0: f64,
     /// Kinematic viscosity ν (m²/s). Default 1.0e-6 (water).
-    #[serde(default = "default_nu")]
+    #[serde(default = "defaults::nu")]
     pub nu: f64,
     /// Gravity vector (m/s²), one component per dimension. Default −9.81 along the last axis.
     #[serde(default)]
@@ -131,8 +122,8 @@ pub struct Constants {
 impl Default for Constants {
     fn default() -> Self {
         Self {
-            rho0: default_rho0(),
-            nu: default_nu(),
+            rho0: defaults::RHO0,
+            nu: defaults::NU,
             gravity: None,
         }
     }
@@ -145,10 +136,10 @@ pub struct ParticleSettings {
     /// Initial particle spacing d0 (m).
     pub d0: f64,
     /// Smoothing length over spacing, h/d0 (dimensionless). Default 1.3 (spec §5.1).
-    #[serde(default = "default_h_over_d0")]
+    #[serde(default = "defaults::h_over_d0")]
     pub h_over_d0: f64,
     /// Layers of dummy wall particles (count). Default 4 = ceil(3h/d0) for h = 1.3 d0.
-    #[serde(default = "default_wall_layers")]
+    #[serde(default = "defaults::wall_layers")]
     pub wall_layers: u32,
 }
 
@@ -171,7 +162,7 @@ pub struct Ppe {
     /// fraction α of the density error per step; a relative residual ε leaves ε of
     /// that fraction; the looser of this and `tolerance` applies. Default 1e-3
     /// (docs/performance.md, "The α part's tolerance").
-    #[serde(default = "default_alpha_tolerance")]
+    #[serde(default = "defaults::alpha_tolerance")]
     pub alpha_tolerance: f64,
     /// The divergence error the PPE solve may leave (1/s, ≥ 0; 0: off): with
     /// `scheme = "isph"` each solve also stops once the RMS of its residual r over the
@@ -183,7 +174,7 @@ pub struct Ppe {
     #[serde(default)]
     pub divergence_error: f64,
     /// CG iteration cap (count); reaching it stops the run with an error. Default 10000.
-    #[serde(default = "default_max_iter")]
+    #[serde(default = "defaults::max_iterations")]
     pub max_iterations: usize,
     /// CG preconditioner: `"jacobi"` (the paper's, default) or `"amg"` (geometric
     /// aggregation multigrid, an extension; same tolerance, fewer iterations).
@@ -192,7 +183,7 @@ pub struct Ppe {
     /// With `scheme = "isph"`: the fade time τ_f of the pressure memory (s, ≥ 0).
     /// Each step the last pressure is scaled by exp(−τ_f S̄), S̄ the fluid's mean
     /// strain rate (1/s): still water keeps its whole memory, a violent flow forgets
-    /// it within steps. Per step, whatever Δt. Absent: 0.1 s (`DEFAULT_MEMORY_FADE`);
+    /// it within steps. Per step, whatever Δt. Absent: 0.1 s ([`defaults::MEMORY_FADE`]);
     /// 0 keeps the whole memory.
     #[serde(default)]
     pub memory_fade: Option<f64>,
@@ -227,9 +218,9 @@ impl Default for Ppe {
         Self {
             alpha: 0.0,
             tolerance: None,
-            alpha_tolerance: default_alpha_tolerance(),
+            alpha_tolerance: defaults::ALPHA_TOLERANCE,
             divergence_error: 0.0,
-            max_iterations: default_max_iter(),
+            max_iterations: defaults::MAX_ITERATIONS,
             preconditioner: PreconditionerKind::Jacobi,
             memory_fade: None,
         }
@@ -277,10 +268,10 @@ pub struct Turbulence {
     /// The model (`"smagorinsky"`).
     pub model: TurbulenceModel,
     /// Smagorinsky constant C_s (dimensionless). Default 0.17 (Lilly).
-    #[serde(default = "default_cs")]
+    #[serde(default = "defaults::smagorinsky_cs")]
     pub cs: f64,
     /// Filter width over smoothing length, Δ/h (dimensionless). Default 1.
-    #[serde(default = "default_one")]
+    #[serde(default = "defaults::delta_over_h")]
     pub delta_over_h: f64,
 }
 
@@ -323,19 +314,15 @@ pub enum Stepping {
     Fixed,
 }
 
-/// The Courant number of CFL steps when `time.cfl` is absent.
-pub const DEFAULT_CFL: f64 = 0.4;
-
-/// The largest Courant number a case may set (`time.cfl`): the wall guard keeps every
-/// particle out of the walls up to it (tests/tests/validation.rs).
-pub const MAX_CFL: f64 = 0.5;
+/// The largest Courant number a case may set (`time.cfl`).
+pub use isph_core::MAX_CFL;
 
 /// The tank.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Tank {
     /// Body name of the tank walls. Default "tank".
-    #[serde(default = "default_tank_name")]
+    #[serde(default = "defaults::tank_name")]
     pub name: String,
     /// Inner lower corner (m).
     pub min: Vec<f64>,
@@ -414,7 +401,7 @@ pub enum PluginSpec {
 #[serde(deny_unknown_fields)]
 pub struct Ros2Settings {
     /// Name used in messages and errors. Default `ros2`.
-    #[serde(default = "default_ros2_name")]
+    #[serde(default = "defaults::ros2_name")]
     pub name: String,
     /// ROS namespace of every topic (absolute, e.g. `/isph`); absent = `/isph`.
     #[serde(default)]
@@ -423,35 +410,27 @@ pub struct Ros2Settings {
     #[serde(default)]
     pub domain_id: Option<u16>,
     /// `header.frame_id` of every message. Default `isph_world`.
-    #[serde(default = "default_frame_id")]
+    #[serde(default = "defaults::ros2_frame_id")]
     pub frame_id: String,
     /// Publish the free-surface particles as a point cloud. Default true.
-    #[serde(default = "default_true")]
+    #[serde(default = "defaults::yes")]
     pub free_surface: bool,
     /// Publish `/clock` with the simulation time. Default true.
-    #[serde(default = "default_true")]
+    #[serde(default = "defaults::yes")]
     pub clock: bool,
 }
 
 impl Default for Ros2Settings {
     fn default() -> Self {
         Self {
-            name: default_ros2_name(),
+            name: defaults::ros2_name(),
             namespace: None,
             domain_id: None,
-            frame_id: default_frame_id(),
+            frame_id: defaults::ros2_frame_id(),
             free_surface: true,
             clock: true,
         }
     }
-}
-
-fn default_ros2_name() -> String {
-    "ros2".into()
-}
-
-fn default_frame_id() -> String {
-    "isph_world".into()
 }
 
 /// Settings of the iceoryx2 adapter plugin (`[[plugins]] kind = "iceoryx2"`).
@@ -459,7 +438,7 @@ fn default_frame_id() -> String {
 #[serde(deny_unknown_fields)]
 pub struct Iceoryx2Settings {
     /// Name used in messages and errors. Default `iceoryx2`.
-    #[serde(default = "default_iceoryx2_name")]
+    #[serde(default = "defaults::iceoryx2_name")]
     pub name: String,
     /// Prefix of every service name; absent = `isph/<case name>`.
     #[serde(default)]
@@ -470,35 +449,23 @@ pub struct Iceoryx2Settings {
     pub lockstep: bool,
     /// How long lockstep waits for a command before the run stops with an error (s).
     /// Default 10.
-    #[serde(default = "default_iceoryx2_timeout")]
+    #[serde(default = "defaults::iceoryx2_timeout")]
     pub timeout: f64,
     /// Publish the free-surface particles after each coupling step. Default true.
-    #[serde(default = "default_true")]
+    #[serde(default = "defaults::yes")]
     pub free_surface: bool,
 }
 
 impl Default for Iceoryx2Settings {
     fn default() -> Self {
         Self {
-            name: default_iceoryx2_name(),
+            name: defaults::iceoryx2_name(),
             prefix: None,
             lockstep: false,
-            timeout: default_iceoryx2_timeout(),
+            timeout: defaults::ICEORYX2_TIMEOUT,
             free_surface: true,
         }
     }
-}
-
-fn default_iceoryx2_name() -> String {
-    "iceoryx2".into()
-}
-
-fn default_iceoryx2_timeout() -> f64 {
-    10.0
-}
-
-fn default_true() -> bool {
-    true
 }
 
 impl Case {
@@ -598,7 +565,7 @@ pub enum FrameFormat {
 #[serde(deny_unknown_fields)]
 pub struct Output {
     /// Probe sampling interval (s). Default 0.01.
-    #[serde(default = "default_probe_interval")]
+    #[serde(default = "defaults::probe_interval")]
     pub probe_interval: f64,
     /// Particle-frame interval (s); absent = no frames.
     #[serde(default)]
@@ -611,51 +578,9 @@ pub struct Output {
 impl Default for Output {
     fn default() -> Self {
         Self {
-            probe_interval: default_probe_interval(),
+            probe_interval: defaults::PROBE_INTERVAL,
             frame_interval: None,
             frame_format: FrameFormat::Vtp,
         }
     }
-}
-
-/// The pressure memory's fade time when `ppe.memory_fade` is
-/// absent (s, per step): a step forgets the fraction τ_f S̄ of the memory.
-/// Measured (ARCHITECTURE.md, "Incremental pressure correction"): at Δt = 1e-4 s the
-/// still tank's energy decays as with the whole memory, and the dam break keeps its
-/// front, its volume and all its particles to 4.5 s; 1e-3 s removed the energy
-/// bursts but let the settled water stay a froth 10 % below its depth. Held per
-/// step, it keeps the still tank still at Δt = 1e-3 s too, where the same fade per
-/// unit time (0.1 s at 1e-4 s is 1 s at 1e-3 s) made its energy grow.
-pub const DEFAULT_MEMORY_FADE: f64 = 0.1;
-
-fn default_rho0() -> f64 {
-    1000.0
-}
-fn default_nu() -> f64 {
-    1.0e-6
-}
-fn default_h_over_d0() -> f64 {
-    1.3
-}
-fn default_wall_layers() -> u32 {
-    4
-}
-fn default_alpha_tolerance() -> f64 {
-    1e-3
-}
-
-fn default_max_iter() -> usize {
-    10_000
-}
-fn default_cs() -> f64 {
-    0.17
-}
-fn default_one() -> f64 {
-    1.0
-}
-fn default_tank_name() -> String {
-    "tank".into()
-}
-fn default_probe_interval() -> f64 {
-    0.01
 }

@@ -138,7 +138,7 @@ fn surface_criterion_is_chosen_by_name() {
     let s = c.build::<2>().unwrap();
     assert_eq!(
         s.params.surface_criterion,
-        isph_core::SurfaceCriterion::NeighbourCount
+        isph_core::SurfaceCriterion::NeighbourCount { threshold: 28 }
     );
     let c = load_str(
         HYDRO,
@@ -234,14 +234,12 @@ fn every_shipped_case_runs_the_shipped_scheme_at_cfl_steps() {
         };
         assert_eq!(
             p.0,
-            isph_core::Scheme::Isph {
-                memory_fade: DEFAULT_MEMORY_FADE
-            },
+            isph_core::Scheme::isph(crate::defaults::MEMORY_FADE),
             "{}",
             c.name
         );
         assert!(
-            matches!(p.1, isph_core::TimeStepping::Cfl { cfl, .. } if cfl == DEFAULT_CFL),
+            matches!(p.1, isph_core::TimeStepping::Cfl { cfl, .. } if cfl == crate::defaults::CFL),
             "{}: {:?}",
             c.name,
             p.1
@@ -264,18 +262,18 @@ fn the_papers_scheme_is_one_key() {
         .replace("criterion = \"density\"", "");
     let c = load_str(&src, &["scheme=asai2012".into()]).unwrap();
     let p = c.build::<2>().unwrap().params;
-    assert_eq!(p.scheme, isph_core::Scheme::Asai2012);
+    assert_eq!(p.scheme, isph_core::Scheme::ASAI_2012);
     assert_eq!(p.time_stepping, isph_core::TimeStepping::Fixed { dt: 1e-4 });
     assert_eq!(
         p.surface_criterion,
-        isph_core::SurfaceCriterion::NeighbourCount
+        isph_core::SurfaceCriterion::NeighbourCount { threshold: 28 }
     );
     // The shipped scheme's defaults, on the same text.
     let p = load_str(&src, &[]).unwrap().build::<2>().unwrap().params;
     assert_eq!(
         p.time_stepping,
         isph_core::TimeStepping::Cfl {
-            cfl: DEFAULT_CFL,
+            cfl: crate::defaults::CFL,
             dt_max: 1e-3
         }
     );
@@ -290,7 +288,7 @@ fn memory_fade_applies_to_the_shipped_scheme_only_and_is_checked() {
     let c = load_str(HYDRO, &["ppe.memory_fade=0".into()]).unwrap();
     assert_eq!(
         c.build::<2>().unwrap().params.scheme,
-        isph_core::Scheme::Isph { memory_fade: 0.0 }
+        isph_core::Scheme::isph(0.0)
     );
     let e = load_str(HYDRO, &["ppe.memory_fade=-1".into()])
         .unwrap_err()
@@ -331,6 +329,55 @@ fn courant_numbers_are_bounded_and_only_with_cfl_steps() {
         c.build::<2>().unwrap().params.time_stepping,
         isph_core::TimeStepping::Fixed { dt: 1e-3 }
     );
+}
+
+/// The solver's parameter ranges are checked once, by `isph_core::Params::validate`;
+/// the case names the key (and its line) that set the value.
+#[test]
+fn parameter_ranges_are_reported_by_their_keys() {
+    for (key, bad) in [
+        ("particles.d0", "0"),
+        ("constants.rho0", "-1"),
+        ("constants.nu", "-1e-6"),
+        ("ppe.alpha", "-0.1"),
+        ("ppe.tolerance", "1"),
+        ("ppe.alpha_tolerance", "0"),
+        ("ppe.divergence_error", "-1"),
+        ("ppe.max_iterations", "0"),
+        ("time.dt", "0"),
+        ("time.cfl", "0"),
+        ("free_surface.density_ratio", "1.5"),
+        ("limits.max_speed", "0"),
+        ("limits.energy_factor", "-2"),
+    ] {
+        let e = load_str(HYDRO, &[format!("{key}={bad}")])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains(&format!("`{key}`")) && e.contains("line"),
+            "{key}={bad}: {e}"
+        );
+    }
+    let e = load_str(
+        HYDRO,
+        &[
+            "free_surface.criterion=\"neighbour_count\"".into(),
+            "free_surface.threshold=0".into(),
+        ],
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("`free_surface.threshold`"), "{e}");
+    let e = load_str(
+        HYDRO,
+        &[
+            "turbulence.model=\"smagorinsky\"".into(),
+            "turbulence.cs=0".into(),
+        ],
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("`turbulence.cs`"), "{e}");
 }
 
 #[test]

@@ -55,14 +55,37 @@ pub fn check<const D: usize>(case: &LoadedCase) -> Result<()> {
     Ok(())
 }
 
-/// One line naming the projection scheme a case runs (ARCHITECTURE.md, "The scheme").
+/// One line naming the scheme a case runs, choice by choice (ARCHITECTURE.md, "The
+/// scheme").
 fn projection<const D: usize>(p: &isph_core::Params<D>) -> String {
-    match p.scheme {
-        isph_core::Scheme::Isph { memory_fade } => format!(
-            "isph: incremental (memory fade {memory_fade} s), Neumann wall rows, air ghosts, wall guard"
-        ),
-        isph_core::Scheme::Asai2012 => {
-            "asai2012: the paper's (pressure projection, coupled wall rows, no air ghosts)".into()
+    use isph_core::{Projection, Scheme, SurfaceModel, WallGuard, WallRows};
+    let s = p.scheme;
+    let projection = match s.projection {
+        Projection::Pressure => "pressure projection".to_string(),
+        Projection::Incremental { memory_fade } => {
+            format!("incremental (memory fade {memory_fade} s)")
         }
+    };
+    let surface = match s.surface {
+        SurfaceModel::Dirichlet => "p = 0 at the surface particles",
+        SurfaceModel::AirGhosts => "air ghosts",
+    };
+    let rows = match s.wall_rows {
+        WallRows::Coupled => "coupled wall rows",
+        WallRows::Neumann => "Neumann wall rows",
+    };
+    let guard = match s.wall_guard {
+        WallGuard::Off => "no wall guard",
+        WallGuard::QuarterSpacing => "wall guard",
+    };
+    let choices = format!("{projection}, {surface}, {rows}, {guard}");
+    if s == Scheme::ASAI_2012 {
+        format!("asai2012: the paper's ({choices})")
+    } else if matches!(s.projection, Projection::Incremental { memory_fade }
+        if s == Scheme::isph(memory_fade))
+    {
+        format!("isph: {choices}")
+    } else {
+        format!("custom: {choices}")
     }
 }

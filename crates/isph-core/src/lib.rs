@@ -32,8 +32,8 @@ pub mod solver;
 pub use error::SolverError;
 pub use kernel::QuinticSpline;
 pub use params::{
-    Aabb, CgParams, Limits, Params, Preconditioner, Scheme, Smagorinsky, SurfaceCriterion,
-    TimeStepping,
+    Aabb, CgParams, InvalidParam, Limits, Param, Params, Preconditioner, Projection, Scheme,
+    Smagorinsky, SurfaceCriterion, SurfaceModel, TimeStepping, WallGuard, WallRows, MAX_CFL,
 };
 pub use particles::{Kind, Particles, NO_BODY};
 pub use probes::{Probe, ProbeKind};

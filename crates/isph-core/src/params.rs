@@ -51,12 +51,16 @@ impl TimeStepping {
 /// How free-surface particles are found.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum SurfaceCriterion {
-    /// Fewer than `surface_threshold` neighbours within 3h (Asai 2012, Sec. 3.5).
-    NeighbourCount,
+    /// Fewer than `threshold` neighbours (self included) within 3h (Asai 2012,
+    /// Sec. 3.5).
+    NeighbourCount {
+        /// Neighbour-count threshold (count, ≥ 1).
+        threshold: u32,
+    },
     /// Kernel-summed density below `ratio` × the lattice density (as PySPH's SISPH and
     /// MPS number-density tests do); an extension, not the paper's criterion.
     Density {
-        /// Density ratio threshold (dimensionless), e.g. 0.9.
+        /// Density ratio threshold (dimensionless, in (0, 1)), e.g. 0.9.
         ratio: f64,
     },
 }
@@ -98,26 +102,18 @@ pub struct CgParams {
     pub preconditioner: Preconditioner,
 }
 
-/// The projection scheme (ARCHITECTURE.md, "The scheme").
+/// How the PPE's pressure enters the step (ARCHITECTURE.md, "The scheme").
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Scheme {
-    /// The shipped scheme: the α-relaxed PPE of Asai et al. (2012, Eq. (3.9)) with
-    /// - air ghosts over the free surface and the adjoint pressure gradient
-    ///   (`crate::ghosts`; ARCHITECTURE.md, "Air ghosts");
-    /// - Neumann wall rows: a dummy's row couples to the fluid only and the
-    ///   fluid–dummy coefficients are halved in both rows, so that with zero-velocity
-    ///   dummies the row is a discrete Neumann condition,
-    ///   p_d − p_f = (ρ0/Δt)(u*_f − u_d)·(x_d − x_f) in the mean, and the hydrostatic
-    ///   pressure solves every row of the still lattice (ARCHITECTURE.md, "Wall rows");
-    /// - the incremental pressure correction (Goda 1979; van Kan 1986): the predictor
-    ///   carries the last step's pressure gradient and the PPE solves for the
-    ///   increment, so that a pressure balancing the forces exactly is the scheme's
-    ///   fixed point; the α part only displaces the particles (ARCHITECTURE.md,
-    ///   "Incremental pressure correction");
-    /// - the wall guard (`WALL_GUARD_DISTANCE`): no particle ends a step within a
-    ///   quarter spacing of a wall's surface line; the guard shifts the position and
-    ///   leaves the velocity to the next projection.
-    Isph {
+pub enum Projection {
+    /// The pressure projection of Asai et al. (2012, Eqs. (3.4)–(3.9)): each step's PPE
+    /// solves the whole pressure, which corrects u* and moves the particles.
+    Pressure,
+    /// The incremental pressure correction (Goda 1979; van Kan 1986): the predictor
+    /// carries the last step's pressure gradient and the PPE solves for the increment,
+    /// so that a pressure balancing the forces exactly is the scheme's fixed point; the
+    /// α part is solved apart and only displaces the particles (ARCHITECTURE.md,
+    /// "Incremental pressure correction").
+    Incremental {
         /// The fade of the pressure memory τ_f (s, ≥ 0): each step the memory p^n is
         /// scaled by exp(−τ_f S̄), S̄ the fluid's mean strain rate (1/s; Violeau &
         /// Issa 2007). Still water (S̄ → 0) keeps its whole memory and its fixed
@@ -128,35 +124,90 @@ pub enum Scheme {
         /// Δt. 0 keeps the whole memory.
         memory_fade: f64,
     },
-    /// The paper's scheme (Asai et al. 2012), for reproducing it: dummies coupled to
-    /// every neighbour in the Morris Laplacian, the paper's gradient forms
-    /// (Eqs. (2.14)/(2.15)) with p = 0 at the free surface, the pressure projection.
-    Asai2012,
+}
+
+/// How the free surface closes the PPE and the pressure gradient.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SurfaceModel {
+    /// The paper's: p = 0 on the particles the surface criterion flags, and the
+    /// gradient forms of Asai 2012, Eqs. (2.14)/(2.15).
+    Dirichlet,
+    /// Air ghosts over the free surface with p = 0 on the surface line half a spacing
+    /// outside it, and the adjoint pressure gradient (`crate::ghosts`;
+    /// ARCHITECTURE.md, "Air ghosts"). Surface fluid is a PPE unknown.
+    AirGhosts,
+}
+
+/// The PPE rows of the dummy wall particles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WallRows {
+    /// The paper's: dummies coupled to every neighbour in the Morris Laplacian.
+    Coupled,
+    /// A dummy's row couples to the fluid only and the fluid–dummy coefficients are
+    /// halved in both rows, so that with zero-velocity dummies the row is a discrete
+    /// Neumann condition, p_d − p_f = (ρ0/Δt)(u*_f − u_d)·(x_d − x_f) in the mean, and
+    /// the hydrostatic pressure solves every row of the still lattice
+    /// (ARCHITECTURE.md, "Wall rows").
+    Neumann,
+}
+
+/// Whether particles are kept off the walls' surface lines.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WallGuard {
+    /// None (the paper's).
+    Off,
+    /// No fluid particle ends a step within a quarter spacing of a wall's surface line
+    /// (`crate::solver::WALL_GUARD_DISTANCE`): the guard shifts the position and leaves
+    /// the velocity to the next projection.
+    QuarterSpacing,
+}
+
+/// The scheme: one choice per part of the step, each phase matching on its own. Every
+/// combination runs; the two the project validates are [`Scheme::isph`] (the shipped
+/// one) and [`Scheme::ASAI_2012`] (the paper's).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scheme {
+    /// How the pressure enters the step.
+    pub projection: Projection,
+    /// How the free surface closes the PPE and the gradient.
+    pub surface: SurfaceModel,
+    /// The dummies' PPE rows.
+    pub wall_rows: WallRows,
+    /// The wall guard.
+    pub wall_guard: WallGuard,
 }
 
 impl Scheme {
-    /// Air ghosts and the adjoint gradient (`Isph`).
-    pub fn air_ghosts(&self) -> bool {
-        matches!(self, Scheme::Isph { .. })
-    }
-    /// The incremental pressure correction (`Isph`).
-    pub fn incremental(&self) -> bool {
-        matches!(self, Scheme::Isph { .. })
-    }
-    /// The Neumann wall rows (`Isph`); otherwise the paper's coupled rows.
-    pub fn neumann_walls(&self) -> bool {
-        matches!(self, Scheme::Isph { .. })
-    }
-    /// The wall guard (`Isph`).
-    pub fn wall_guard(&self) -> bool {
-        matches!(self, Scheme::Isph { .. })
-    }
-    /// The memory fade τ_f (s); 0 for the paper's scheme, which has no memory.
-    pub fn memory_fade(&self) -> f64 {
-        match self {
-            Scheme::Isph { memory_fade } => *memory_fade,
-            Scheme::Asai2012 => 0.0,
+    /// The paper's scheme (Asai et al. 2012), for reproducing it: the pressure
+    /// projection, p = 0 at the flagged surface with the paper's gradient forms, coupled
+    /// wall rows, no guard.
+    pub const ASAI_2012: Self = Self {
+        projection: Projection::Pressure,
+        surface: SurfaceModel::Dirichlet,
+        wall_rows: WallRows::Coupled,
+        wall_guard: WallGuard::Off,
+    };
+
+    /// The shipped scheme: the α-relaxed PPE of Asai et al. (2012, Eq. (3.9)) with the
+    /// incremental pressure correction fading its memory by `memory_fade` (s), air
+    /// ghosts, Neumann wall rows and the wall guard.
+    pub const fn isph(memory_fade: f64) -> Self {
+        Self {
+            projection: Projection::Incremental { memory_fade },
+            surface: SurfaceModel::AirGhosts,
+            wall_rows: WallRows::Neumann,
+            wall_guard: WallGuard::QuarterSpacing,
         }
+    }
+
+    /// Whether the PPE solves an increment on the last pressure.
+    pub fn incremental(&self) -> bool {
+        matches!(self.projection, Projection::Incremental { .. })
+    }
+
+    /// Whether the free surface is closed by air ghosts.
+    pub fn air_ghosts(&self) -> bool {
+        self.surface == SurfaceModel::AirGhosts
     }
 }
 
@@ -176,12 +227,9 @@ pub struct Params<const D: usize> {
     /// Density-invariance relaxation coefficient α of the stabilized PPE; 0 is the
     /// original divergence-free ISPH (Asai 2012, Eq. (3.9)).
     pub alpha: f64,
-    /// Free-surface neighbour-count threshold: a fluid particle with fewer neighbours
-    /// (self included) within 3h is a surface particle, p = 0 (Asai 2012, Sec. 3.5).
-    pub surface_threshold: u32,
-    /// Which free-surface test is used.
+    /// Which fluid particles are on the free surface.
     pub surface_criterion: SurfaceCriterion,
-    /// The projection scheme.
+    /// The scheme: projection, surface model, wall rows, wall guard.
     pub scheme: Scheme,
     /// Time step selection.
     pub time_stepping: TimeStepping,
@@ -231,60 +279,133 @@ impl<const D: usize> Params<D> {
         self.d0.powi(D as i32)
     }
 
-    /// Check the parameters for values that cannot be simulated.
-    pub fn validate(&self) -> Result<(), String> {
-        let pos = |v: f64, name: &str| {
+    /// Check every parameter's range: the one place these rules are written (a case
+    /// file's loader maps [`InvalidParam::param`] to its key).
+    pub fn validate(&self) -> Result<(), InvalidParam> {
+        let bad = |param: Param, message: String| Err(InvalidParam { param, message });
+        let positive = |param: Param, v: f64| {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(format!("{name} must be positive and finite, got {v}"))
+                bad(param, format!("must be positive and finite, got {v}"))
             }
         };
-        pos(self.d0, "d0")?;
-        pos(self.h, "h")?;
-        pos(self.rho0, "rho0")?;
-        pos(self.cg.tolerance, "cg tolerance")?;
-        pos(self.cg.alpha_tolerance, "cg alpha_tolerance")?;
-        if !(self.cg.divergence_error.is_finite() && self.cg.divergence_error >= 0.0) {
-            return Err(format!(
-                "cg divergence_error must be finite and ≥ 0, got {}",
-                self.cg.divergence_error
-            ));
-        }
-        pos(self.time_stepping.dt_ref(), "dt")?;
-        if !(self.nu.is_finite() && self.nu >= 0.0) {
-            return Err(format!("nu must be non-negative, got {}", self.nu));
-        }
-        if !(self.alpha.is_finite() && self.alpha >= 0.0) {
-            return Err(format!("alpha must be non-negative, got {}", self.alpha));
-        }
+        let non_negative = |param: Param, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                bad(param, format!("must be finite and non-negative, got {v}"))
+            }
+        };
+        let fraction = |param: Param, v: f64| {
+            if v > 0.0 && v < 1.0 {
+                Ok(())
+            } else {
+                bad(param, format!("must lie in (0, 1), got {v}"))
+            }
+        };
+        positive(Param::D0, self.d0)?;
+        positive(Param::H, self.h)?;
+        positive(Param::Rho0, self.rho0)?;
+        non_negative(Param::Nu, self.nu)?;
         if self.gravity.iter().any(|g| !g.is_finite()) {
-            return Err("gravity must be finite".into());
+            return bad(Param::Gravity, "components must be finite".into());
         }
+        non_negative(Param::Alpha, self.alpha)?;
+        fraction(Param::Tolerance, self.cg.tolerance)?;
+        fraction(Param::AlphaTolerance, self.cg.alpha_tolerance)?;
+        non_negative(Param::DivergenceError, self.cg.divergence_error)?;
+        if self.cg.max_iterations == 0 {
+            return bad(Param::MaxIterations, "must be at least 1".into());
+        }
+        positive(Param::Dt, self.time_stepping.dt_ref())?;
         if let TimeStepping::Cfl { cfl, .. } = self.time_stepping {
-            pos(cfl, "cfl")?;
-        }
-        if let Some(s) = self.sps {
-            pos(s.cs, "smagorinsky cs")?;
-            pos(s.delta, "smagorinsky delta")?;
-        }
-        let fade = self.scheme.memory_fade();
-        if !(fade.is_finite() && fade >= 0.0) {
-            return Err(format!(
-                "the incremental memory fade time must be finite and non-negative, got {fade}"
-            ));
-        }
-        for (v, name) in [
-            (self.limits.max_speed, "limits max_speed"),
-            (self.limits.energy_factor, "limits energy_factor"),
-        ] {
-            if v.is_nan() || v <= 0.0 {
-                return Err(format!("{name} must be positive (or infinite), got {v}"));
+            if !(cfl > 0.0 && cfl <= MAX_CFL) {
+                return bad(Param::Cfl, format!("must lie in (0, {MAX_CFL}], got {cfl}"));
             }
         }
-        if self.cg.max_iterations == 0 {
-            return Err("cg max_iterations must be at least 1".into());
+        if let Some(s) = self.sps {
+            positive(Param::SmagorinskyCs, s.cs)?;
+            positive(Param::SmagorinskyDelta, s.delta)?;
+        }
+        if let Projection::Incremental { memory_fade } = self.scheme.projection {
+            non_negative(Param::MemoryFade, memory_fade)?;
+        }
+        match self.surface_criterion {
+            SurfaceCriterion::NeighbourCount { threshold: 0 } => {
+                return bad(Param::SurfaceThreshold, "must be at least 1".into());
+            }
+            SurfaceCriterion::Density { ratio } => fraction(Param::SurfaceDensityRatio, ratio)?,
+            SurfaceCriterion::NeighbourCount { .. } => {}
+        }
+        positive(Param::Eta2OverH2, self.eta2_over_h2)?;
+        for (v, param) in [
+            (self.limits.max_speed, Param::MaxSpeed),
+            (self.limits.energy_factor, Param::EnergyFactor),
+        ] {
+            if v.is_nan() || v <= 0.0 {
+                return bad(param, format!("must be positive (or inf), got {v}"));
+            }
         }
         Ok(())
     }
+}
+
+/// The largest Courant number on h of CFL steps: the wall guard keeps every particle
+/// out of the walls up to it (tests/tests/validation.rs).
+pub const MAX_CFL: f64 = 0.5;
+
+/// A parameter of [`Params`], as named by [`InvalidParam`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Param {
+    /// [`Params::d0`].
+    D0,
+    /// [`Params::h`].
+    H,
+    /// [`Params::rho0`].
+    Rho0,
+    /// [`Params::nu`].
+    Nu,
+    /// [`Params::gravity`].
+    Gravity,
+    /// [`Params::alpha`].
+    Alpha,
+    /// [`CgParams::tolerance`].
+    Tolerance,
+    /// [`CgParams::alpha_tolerance`].
+    AlphaTolerance,
+    /// [`CgParams::divergence_error`].
+    DivergenceError,
+    /// [`CgParams::max_iterations`].
+    MaxIterations,
+    /// The step of [`TimeStepping`] (fixed Δt or the CFL bound).
+    Dt,
+    /// The Courant number of [`TimeStepping::Cfl`].
+    Cfl,
+    /// [`Smagorinsky::cs`].
+    SmagorinskyCs,
+    /// [`Smagorinsky::delta`].
+    SmagorinskyDelta,
+    /// The memory fade of [`Projection::Incremental`].
+    MemoryFade,
+    /// The threshold of [`SurfaceCriterion::NeighbourCount`].
+    SurfaceThreshold,
+    /// The ratio of [`SurfaceCriterion::Density`].
+    SurfaceDensityRatio,
+    /// [`Params::eta2_over_h2`].
+    Eta2OverH2,
+    /// [`Limits::max_speed`].
+    MaxSpeed,
+    /// [`Limits::energy_factor`].
+    EnergyFactor,
+}
+
+/// A parameter out of its range: which, and why.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("parameter {param:?} {message}")]
+pub struct InvalidParam {
+    /// The parameter.
+    pub param: Param,
+    /// What is wrong with its value.
+    pub message: String,
 }

@@ -3,7 +3,7 @@
 use crate::error::SolverError;
 use crate::kernel::QuinticSpline;
 use crate::neighbours::{par_rows_mut_with, Grid, NeighbourList};
-use crate::params::{Params, SurfaceCriterion, TimeStepping};
+use crate::params::{Params, Projection, SurfaceCriterion, TimeStepping, WallGuard, WallRows};
 use crate::particles::{Kind, Particles};
 use crate::pcg::{self, CsrMatrix, PcgScratch};
 use nalgebra::SVector;
@@ -227,7 +227,7 @@ pub struct Solver<const D: usize> {
 }
 
 /// The wall guard's distance to a dummy particle, in units of d0
-/// (`Scheme::wall_guard`): a quarter spacing from the wall's surface line, on the
+/// (`WallGuard::QuarterSpacing`): a quarter spacing from the wall's surface line, on the
 /// fluid's side; the surface line lies half a spacing before the first dummy row.
 pub const WALL_GUARD_DISTANCE: f64 = 0.75;
 
@@ -273,7 +273,9 @@ impl<const D: usize> Solver<D> {
                 "only 2 and 3 dimensions are supported, not {D}"
             )));
         }
-        params.validate().map_err(SolverError::InvalidSetup)?;
+        params
+            .validate()
+            .map_err(|e| SolverError::InvalidSetup(e.to_string()))?;
         if !particles.is_consistent() {
             return Err(SolverError::InvalidSetup(
                 "particle arrays have different lengths".into(),

@@ -19,7 +19,6 @@ impl<const D: usize> Solver<D> {
         let n = p.len();
         let m = self.params.mass();
         let w0 = self.kernel.w(0.0);
-        let th = self.params.surface_threshold;
         let kind = &p.kind;
         let pos = &p.pos;
         let gn = self.params.gravity.norm();
@@ -45,7 +44,7 @@ impl<const D: usize> Solver<D> {
         let ghosts = self.params.scheme.air_ghosts();
         let rho = &p.rho;
         let rref = self.rho_ref;
-        let neumann = self.params.scheme.neumann_walls();
+        let neumann = self.params.scheme.wall_rows == WallRows::Neumann;
         let v = self.params.volume();
         sc.active
             .par_iter_mut()
@@ -99,7 +98,7 @@ impl<const D: usize> Solver<D> {
                         })
                     } else {
                         match criterion {
-                            SurfaceCriterion::NeighbourCount => count() < th,
+                            SurfaceCriterion::NeighbourCount { threshold } => count() < threshold,
                             SurfaceCriterion::Density { ratio } => rho[i] < ratio * rref,
                         }
                     };

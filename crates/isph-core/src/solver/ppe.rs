@@ -27,7 +27,11 @@ impl<const D: usize> Solver<D> {
         // particle puts a rough field into G p^n, which the Morris PPE corrects least
         // (the coarse dam break then bursts again). The sum runs in particle order, so
         // that the result does not depend on the thread count.
-        let fade = if self.params.scheme.memory_fade() > 0.0 {
+        let memory_fade = match self.params.scheme.projection {
+            Projection::Incremental { memory_fade } => memory_fade,
+            Projection::Pressure => 0.0,
+        };
+        let fade = if memory_fade > 0.0 {
             let nl = &sc.nl;
             sc.strain.resize(n, 0.0);
             sc.strain.par_iter_mut().enumerate().for_each(|(i, s)| {
@@ -39,7 +43,7 @@ impl<const D: usize> Solver<D> {
             });
             let n_fluid = p.kind.iter().filter(|k| **k == Kind::Fluid).count();
             let s_mean = sc.strain.iter().sum::<f64>() / n_fluid.max(1) as f64;
-            (-self.params.scheme.memory_fade() * s_mean).exp()
+            (-memory_fade * s_mean).exp()
         } else {
             1.0
         };
@@ -94,7 +98,7 @@ impl<const D: usize> Solver<D> {
         let ghosts = self.params.scheme.air_ghosts();
         let air = &sc.air;
         let split = self.params.scheme.incremental();
-        let neumann = self.params.scheme.neumann_walls();
+        let neumann = self.params.scheme.wall_rows == WallRows::Neumann;
         let half_d0 = 0.5 * self.params.d0;
         let air_owner = &sc.air_owner;
         let closure = SurfaceClosure { half_d0, air };
@@ -113,7 +117,7 @@ impl<const D: usize> Solver<D> {
             let theta = (nh.dot(&p.pos[a]) + half_d0 - nh.dot(&p.pos[i])) / den;
             1.0 / theta.clamp(THETA_MIN, 1.0)
         };
-        // Weight of the pair (i, j) in the Morris Laplacian (`Scheme::neumann_walls`).
+        // Weight of the pair (i, j) in the Morris Laplacian (`WallRows::Neumann`).
         let pair_scale = |i: usize, j: usize| -> f64 {
             let mut s = match (neumann, p.kind[i], p.kind[j]) {
                 (true, Kind::Wall, Kind::Wall) => 0.0,

@@ -152,7 +152,7 @@ impl<const D: usize> Solver<D> {
         grad
     }
 
-    /// The wall guard (`Scheme::wall_guard`): no fluid particle ends a step closer
+    /// The wall guard (`WallGuard::QuarterSpacing`): no fluid particle ends a step closer
     /// than `WALL_GUARD_DISTANCE`·d0 to a dummy particle it approaches. For each dummy
     /// j in reach, the particle's displacement towards it relative to the wall,
     /// (Δt (u_i − u_j) + δx_α,i + s_i)·e_ij, is cut to what leaves that distance by the
@@ -342,7 +342,7 @@ impl<const D: usize> Solver<D> {
                 quantity: "velocity",
             });
         }
-        let guard = self.params.scheme.wall_guard();
+        let guard = self.params.scheme.wall_guard == WallGuard::QuarterSpacing;
         if guard {
             let disp = with_disp.then_some(&sc.disp_alpha[..]);
             sc.guard_shift.resize(n, SVector::zeros());

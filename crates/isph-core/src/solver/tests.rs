@@ -44,9 +44,8 @@ fn tank(jitter: f64) -> Solver<2> {
         nu: 1e-6,
         gravity: SVector::<f64, 2>::new(0.0, -9.81),
         alpha: 0.0,
-        surface_threshold: 28,
         surface_criterion: SurfaceCriterion::Density { ratio: 0.95 },
-        scheme: Scheme::Isph { memory_fade: 0.1 },
+        scheme: Scheme::isph(0.1),
         time_stepping: TimeStepping::Fixed { dt: 1e-4 },
         cg: CgParams {
             tolerance: 1e-9,
@@ -156,7 +155,7 @@ fn losing_all_the_fluid_is_an_error_that_keeps_the_last_state() {
         }
     }
     let mut params = tank(0.0).params().clone();
-    params.scheme = Scheme::Asai2012;
+    params.scheme = Scheme::ASAI_2012;
     params.time_stepping = TimeStepping::Fixed { dt: 1e-3 };
     params.domain = Aabb {
         min: SVector::<f64, 2>::new(0.0, 0.0),
@@ -406,8 +405,8 @@ fn neumann_wall_rows_hold_the_hydrostatic_pressure() {
             bulk.iter().sum::<f64>() / bulk.len() as f64 / gdt,
         )
     };
-    let (paper_max, paper_bulk) = after_steps(Scheme::Asai2012, 1);
-    let (isph_max, isph_bulk) = after_steps(Scheme::Isph { memory_fade: 0.1 }, 12);
+    let (paper_max, paper_bulk) = after_steps(Scheme::ASAI_2012, 1);
+    let (isph_max, isph_bulk) = after_steps(Scheme::isph(0.1), 12);
     let msg = format!(
         "max |u| / bulk mean u_y in g dt: Asai 2012 {paper_max:.3} / {paper_bulk:+.4}, \
          shipped {isph_max:.3} / {isph_bulk:+.4}"
