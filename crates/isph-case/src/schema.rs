@@ -555,9 +555,12 @@ impl ProbeSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FrameFormat {
-    /// VTK XML PolyData (`.vtp`) with a `.pvd` time collection; ParaView opens both.
+    /// VTK XML PolyData (`.vtp`) with a `.pvd` time collection, the arrays appended
+    /// raw (binary; Float32 positions and fields), as ParaView's own writers do.
     #[default]
     Vtp,
+    /// The same with ASCII arrays (Float64, about three times larger).
+    VtpAscii,
 }
 
 /// Outputs.
@@ -570,7 +573,7 @@ pub struct Output {
     /// Particle-frame interval (s); absent = no frames.
     #[serde(default)]
     pub frame_interval: Option<f64>,
-    /// Particle-frame format. Default "vtp".
+    /// Particle-frame format: `"vtp"` (binary, default) or `"vtp_ascii"`.
     #[serde(default)]
     pub frame_format: FrameFormat,
 }

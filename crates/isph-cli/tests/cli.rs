@@ -112,7 +112,9 @@ fn run_writes_probes_summary_and_frames() {
     assert_eq!(summary["probes"][1]["kind"], "pressure");
     let pvd = std::fs::read_to_string(out.join("frames.pvd")).unwrap();
     assert_eq!(pvd.matches("<DataSet").count(), 3);
-    let vtp = std::fs::read_to_string(out.join("frames/frame_00002.vtp")).unwrap();
+    // Binary frames: the XML head is text, the appended arrays are not.
+    let vtp = std::fs::read(out.join("frames/frame_00002.vtp")).unwrap();
+    let vtp = String::from_utf8_lossy(&vtp);
     for field in ["pressure", "velocity", "density", "free_surface"] {
         assert!(
             vtp.contains(&format!("Name=\"{field}\"")),

@@ -1,6 +1,7 @@
 //! The output writers of `isph run`, as plugins.
 
 use crate::{Metadata, Outputs, ParticleView, Plugin, PluginError};
+pub use isph_io::VtpEncoding;
 use isph_io::{ProbeCsv, PvdCollection};
 use std::path::PathBuf;
 
@@ -222,10 +223,12 @@ pub struct VtpFrameWriter {
     next: u64,
     pvd: Option<PvdCollection>,
     resume: Option<ResumeAt<String>>,
+    encoding: VtpEncoding,
 }
 
 impl VtpFrameWriter {
-    /// Write under `dir` every `interval` seconds.
+    /// Write under `dir` every `interval` seconds, binary frames
+    /// ([`VtpEncoding::Binary`]).
     pub fn new(dir: PathBuf, interval: f64) -> Self {
         Self {
             dir,
@@ -233,7 +236,14 @@ impl VtpFrameWriter {
             next: 1,
             pvd: None,
             resume: None,
+            encoding: VtpEncoding::Binary,
         }
+    }
+
+    /// The same writer with frames in `encoding`.
+    pub fn with_encoding(mut self, encoding: VtpEncoding) -> Self {
+        self.encoding = encoding;
+        self
     }
 
     /// Continue the frames of a run resumed at `at`, whose `frames.pvd` read
@@ -250,8 +260,8 @@ impl VtpFrameWriter {
         let name = format!("frames/frame_{k:05}.vtp");
         let path = self.dir.join(&name);
         match p {
-            ParticleView::D2(p) => isph_io::write_vtp(&path, p)?,
-            ParticleView::D3(p) => isph_io::write_vtp(&path, p)?,
+            ParticleView::D2(p) => isph_io::write_vtp(&path, p, self.encoding)?,
+            ParticleView::D3(p) => isph_io::write_vtp(&path, p, self.encoding)?,
         }
         self.pvd.as_mut().ok_or("not initialized")?.add(t, &name)?;
         Ok(())

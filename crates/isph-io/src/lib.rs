@@ -130,10 +130,120 @@ pub fn read_probe_csv(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>), IoErr
     Ok((header, rows))
 }
 
-/// Write one particle frame as VTK XML PolyData (ASCII): points with pressure,
-/// velocity, density, free-surface flag, kind (0 fluid, 1 wall) and id. 2D frames get
-/// z = 0.
-pub fn write_vtp<const D: usize>(path: &Path, p: &Particles<D>) -> Result<(), IoError> {
+/// How a VTP frame stores its arrays.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum VtpEncoding {
+    /// Raw little-endian arrays appended after the XML (`<AppendedData
+    /// encoding="raw">`, UInt64 block headers), as ParaView's own writers do: positions,
+    /// pressure, velocity and density as Float32, about 42 bytes per particle.
+    #[default]
+    Binary,
+    /// ASCII arrays in the XML, Float64 to 10 significant digits (about 150 bytes per
+    /// particle).
+    Ascii,
+}
+
+/// Write one particle frame as VTK XML PolyData: points with pressure, velocity,
+/// density, free-surface flag, kind (0 fluid, 1 wall) and id. 2D frames get z = 0.
+pub fn write_vtp<const D: usize>(
+    path: &Path,
+    p: &Particles<D>,
+    encoding: VtpEncoding,
+) -> Result<(), IoError> {
+    match encoding {
+        VtpEncoding::Binary => std::fs::write(path, vtp_binary(p)).map_err(io_err(path)),
+        VtpEncoding::Ascii => write_vtp_ascii(path, p),
+    }
+}
+
+/// A frame with its arrays appended raw (`VtpEncoding::Binary`).
+fn vtp_binary<const D: usize>(p: &Particles<D>) -> Vec<u8> {
+    let n = p.len();
+    let mut xml = String::with_capacity(2048);
+    let mut blob: Vec<u8> = Vec::with_capacity(n * 42 + 128);
+    // One array: its XML element pointing at its block, and the block (a UInt64 byte
+    // count, then the values).
+    let mut array = |xml: &mut String,
+                     ty: &str,
+                     name: &str,
+                     comps: usize,
+                     bytes: &mut dyn FnMut(&mut Vec<u8>)| {
+        let name = if name.is_empty() {
+            String::new()
+        } else {
+            format!(" Name=\"{name}\"")
+        };
+        let _ = writeln!(
+            xml,
+            "<DataArray type=\"{ty}\"{name} NumberOfComponents=\"{comps}\" format=\"appended\" offset=\"{}\"/>",
+            blob.len()
+        );
+        let at = blob.len();
+        blob.extend_from_slice(&0u64.to_le_bytes());
+        bytes(&mut blob);
+        let len = (blob.len() - at - 8) as u64;
+        blob[at..at + 8].copy_from_slice(&len.to_le_bytes());
+    };
+    let vec3 = |v: &[nalgebra::SVector<f64, D>], b: &mut Vec<u8>| {
+        for x in v {
+            for k in 0..3 {
+                let c = if k < D { x[k] } else { 0.0 };
+                b.extend_from_slice(&(c as f32).to_le_bytes());
+            }
+        }
+    };
+    let scalars = |v: &[f64], b: &mut Vec<u8>| {
+        for x in v {
+            b.extend_from_slice(&(*x as f32).to_le_bytes());
+        }
+    };
+    let _ = writeln!(xml, "<?xml version=\"1.0\"?>");
+    let _ = writeln!(
+        xml,
+        "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">"
+    );
+    let _ = writeln!(xml, "<PolyData>");
+    let _ = writeln!(
+        xml,
+        "<Piece NumberOfPoints=\"{n}\" NumberOfVerts=\"{n}\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">"
+    );
+    xml.push_str("<Points>\n");
+    array(&mut xml, "Float32", "", 3, &mut |b| vec3(&p.pos, b));
+    xml.push_str("</Points>\n<Verts>\n");
+    // Int32 indices: a run holds at most 2·10⁸ particles (`isph_case::MAX_PARTICLES`).
+    array(&mut xml, "Int32", "connectivity", 1, &mut |b| {
+        (0..n as i32).for_each(|i| b.extend_from_slice(&i.to_le_bytes()))
+    });
+    array(&mut xml, "Int32", "offsets", 1, &mut |b| {
+        (1..=n as i32).for_each(|i| b.extend_from_slice(&i.to_le_bytes()))
+    });
+    xml.push_str("</Verts>\n<PointData Scalars=\"pressure\" Vectors=\"velocity\">\n");
+    array(&mut xml, "Float32", "pressure", 1, &mut |b| {
+        scalars(&p.p, b)
+    });
+    array(&mut xml, "Float32", "velocity", 3, &mut |b| vec3(&p.vel, b));
+    array(&mut xml, "Float32", "density", 1, &mut |b| {
+        scalars(&p.rho, b)
+    });
+    array(&mut xml, "UInt8", "free_surface", 1, &mut |b| {
+        b.extend(p.free_surface.iter().map(|f| u8::from(*f)))
+    });
+    array(&mut xml, "UInt8", "kind", 1, &mut |b| {
+        b.extend(p.kind.iter().map(|k| u8::from(*k == Kind::Wall)))
+    });
+    array(&mut xml, "UInt32", "id", 1, &mut |b| {
+        p.id.iter()
+            .for_each(|i| b.extend_from_slice(&i.to_le_bytes()))
+    });
+    xml.push_str("</PointData>\n</Piece>\n</PolyData>\n<AppendedData encoding=\"raw\">\n_");
+    let mut out = xml.into_bytes();
+    out.extend_from_slice(&blob);
+    out.extend_from_slice(b"\n</AppendedData>\n</VTKFile>\n");
+    out
+}
+
+/// A frame with ASCII arrays (`VtpEncoding::Ascii`).
+fn write_vtp_ascii<const D: usize>(path: &Path, p: &Particles<D>) -> Result<(), IoError> {
     let n = p.len();
     let mut s = String::with_capacity(n * 120 + 1024);
     let _ = writeln!(s, "<?xml version=\"1.0\"?>");

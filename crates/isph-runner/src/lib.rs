@@ -11,7 +11,7 @@ use checkpoint::{Checkpoint, Record, RestartError};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use isph_case::LoadedCase;
 use isph_component::writers::{
-    next_after, LoadsCsvWriter, ProbeCsvWriter, ResumeAt, VtpFrameWriter,
+    next_after, LoadsCsvWriter, ProbeCsvWriter, ResumeAt, VtpEncoding, VtpFrameWriter,
 };
 use isph_component::{Component, ComponentError, PluginFactory};
 use isph_io::{ProbeInfo, Summary};
@@ -201,6 +201,10 @@ pub fn run_with(
         Component::from_case_with(case.clone(), case_dir.map(Path::to_path_buf), factories)?;
     let probe_dt = case.output.probe_interval;
     let frame_dt = case.output.frame_interval;
+    let encoding = match case.output.frame_format {
+        isph_case::FrameFormat::Vtp => VtpEncoding::Binary,
+        isph_case::FrameFormat::VtpAscii => VtpEncoding::Ascii,
+    };
     let has_bodies = !comp.metadata().bodies.is_empty();
     let resume = opts.resume.as_ref();
     let restart_file = out.join(checkpoint::FILE);
@@ -239,14 +243,17 @@ pub fn run_with(
                 .frames_pvd
                 .clone()
                 .ok_or_else(|| refused("it records no frames.pvd"))?;
-            comp.add_plugin(Box::new(VtpFrameWriter::resuming(
-                out.to_path_buf(),
-                f,
-                ResumeAt {
-                    time: r.time,
-                    file: pvd,
-                },
-            )))?;
+            comp.add_plugin(Box::new(
+                VtpFrameWriter::resuming(
+                    out.to_path_buf(),
+                    f,
+                    ResumeAt {
+                        time: r.time,
+                        file: pvd,
+                    },
+                )
+                .with_encoding(encoding),
+            ))?;
         }
     } else {
         comp.add_plugin(Box::new(ProbeCsvWriter::new(
@@ -260,7 +267,9 @@ pub fn run_with(
             )))?;
         }
         if let Some(f) = frame_dt {
-            comp.add_plugin(Box::new(VtpFrameWriter::new(out.to_path_buf(), f)))?;
+            comp.add_plugin(Box::new(
+                VtpFrameWriter::new(out.to_path_buf(), f).with_encoding(encoding),
+            ))?;
         }
     }
     let mut stats = Stats::default();
