@@ -18,8 +18,14 @@ pub struct BodyInfo {
     pub index: u16,
     /// Number of dummy particles.
     pub n_particles: usize,
-    /// Whether its motion may be prescribed.
+    /// Whether its motion is an input (`set_body_motion`): a movable obstacle, or the
+    /// first body of a movable tank.
     pub movable: bool,
+    /// Whether its particles follow a pose (an input or the tank's prescribed motion).
+    pub moving: bool,
+    /// The body whose pose it follows: itself, or the tank's first body for every wall
+    /// of the tank (they move as one).
+    pub group: u16,
     /// Reference point of its moment (m), padded to 3 components.
     pub reference: [f64; 3],
 }
@@ -33,6 +39,8 @@ pub struct Setup<const D: usize> {
     pub particles: Particles<D>,
     /// Probes, in case order.
     pub probes: Vec<Probe<D>>,
+    /// Per probe, the body its point moves with (`moves_with`), by index in `bodies`.
+    pub probe_bodies: Vec<Option<usize>>,
     /// Solid bodies, tank first.
     pub bodies: Vec<BodyInfo>,
     /// The tank's inner box (m).
@@ -82,7 +90,8 @@ impl LoadedCase {
         };
         // Domain: the walls' outer box, two kernel supports of margin, and room above an
         // open tank for splashes as high as the tank.
-        let margin = 6.0 * h + d0;
+        // A moving tank's walls may travel `travel` (`Case::tank_travel`).
+        let margin = 6.0 * h + d0 + c.tank_travel();
         let mut domain = Aabb {
             min: tank.min.map(|v| v - layers * d0 - margin),
             max: tank.max.map(|v| v + layers * d0 + margin),
@@ -283,7 +292,9 @@ impl LoadedCase {
                 name: name.clone(),
                 index: b as u16,
                 n_particles: 0,
-                movable: false,
+                movable: c.tank.movable && b == 0,
+                moving: c.tank.movable || c.tank.motion.is_some(),
+                group: 0,
                 reference: tank_ref,
             })
             .collect();
@@ -321,6 +332,8 @@ impl LoadedCase {
                 index: (n_tank + b) as u16,
                 n_particles: particles.len() - before,
                 movable: spec.movable,
+                moving: spec.movable,
+                group: (n_tank + b) as u16,
                 reference: pad(spec.reference.as_deref().unwrap_or(&centre)),
             });
         }
@@ -344,10 +357,23 @@ impl LoadedCase {
                 },
             })
             .collect();
+        let probe_bodies = c
+            .probes
+            .iter()
+            .map(|p| {
+                p.moves_with().map(|name| {
+                    bodies
+                        .iter()
+                        .position(|b| b.name == name)
+                        .expect("validated")
+                })
+            })
+            .collect();
         Ok(Setup {
             params,
             particles,
             probes,
+            probe_bodies,
             bodies,
             tank,
         })

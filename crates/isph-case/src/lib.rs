@@ -392,6 +392,7 @@ impl LoadedCase {
                 }
             }
         }
+        self.validate_tank_motion()?;
         let mut pnames: Vec<&str> = vec![];
         for (i, p) in c.probes.iter().enumerate() {
             let name = p.name();
@@ -408,6 +409,14 @@ impl LoadedCase {
                 ));
             }
             pnames.push(name);
+            if let Some(b) = p.moves_with() {
+                if !names.iter().any(|n| n == b) {
+                    return Err(self.invalid(
+                        &format!("probes.{i}.moves_with"),
+                        format!("no body is named `{b}` (the bodies: {})", names.join(", ")),
+                    ));
+                }
+            }
             match p {
                 ProbeSpec::Pressure { position, .. }
                 | ProbeSpec::Density { position, .. }
@@ -455,6 +464,95 @@ impl LoadedCase {
             ));
         }
         Ok(())
+    }
+}
+
+impl LoadedCase {
+    /// The moving tank's keys: `movable` or `motion`, a travel ≥ 0, sines with positive
+    /// periods and finite amplitudes and phases, the degrees of freedom of the case's
+    /// dimension, a ramp that fits before `stop`, sines or a CSV file.
+    fn validate_tank_motion(&self) -> Result<(), CaseError> {
+        let t = &self.case.tank;
+        if let Some(v) = t.travel {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(self.invalid("tank.travel", format!("must be finite and ≥ 0, got {v}")));
+            }
+            if !t.movable && t.motion.is_none() {
+                return Err(self.invalid(
+                    "tank.travel",
+                    "only applies to a moving tank (`movable` or `[tank.motion]`)",
+                ));
+            }
+        }
+        let Some(m) = &t.motion else {
+            return Ok(());
+        };
+        if t.movable {
+            return Err(self.invalid(
+                "tank.movable",
+                "a tank moves either by its input (`movable = true`) or by `[tank.motion]`, not both",
+            ));
+        }
+        if !(m.ramp.is_finite() && m.ramp >= 0.0) {
+            return Err(self.invalid(
+                "tank.motion.ramp",
+                format!("must be finite and ≥ 0, got {}", m.ramp),
+            ));
+        }
+        if let Some(stop) = m.stop {
+            if !(stop.is_finite() && stop > 0.0 && stop >= 2.0 * m.ramp) {
+                return Err(self.invalid(
+                    "tank.motion.stop",
+                    format!(
+                        "must be positive and at least twice the ramp ({} s), got {stop}",
+                        m.ramp
+                    ),
+                ));
+            }
+        }
+        let dofs = [
+            ("surge", &m.surge),
+            ("sway", &m.sway),
+            ("heave", &m.heave),
+            ("roll", &m.roll),
+            ("pitch", &m.pitch),
+            ("yaw", &m.yaw),
+        ];
+        let three_d_only = ["surge", "pitch", "yaw"];
+        let mut any = false;
+        for (name, sine) in dofs {
+            let Some(s) = sine else { continue };
+            any = true;
+            let key = format!("tank.motion.{name}");
+            if self.case.dimension == 2 && three_d_only.contains(&name) {
+                return Err(self.invalid(
+                    &key,
+                    "a 2D tank moves by sway (x), heave (y) and roll (about z) only",
+                ));
+            }
+            if !(s.amplitude.is_finite() && s.phase.is_finite()) {
+                return Err(self.invalid(&key, "amplitude and phase must be finite"));
+            }
+            if !(s.period.is_finite() && s.period > 0.0) {
+                return Err(self.invalid(
+                    &key,
+                    format!("period must be positive and finite, got {}", s.period),
+                ));
+            }
+        }
+        match (&m.csv, any) {
+            (Some(_), true) => Err(self.invalid(
+                "tank.motion.csv",
+                "a motion is either sines or a CSV file, not both",
+            )),
+            (Some(p), false) if p.trim().is_empty() => {
+                Err(self.invalid("tank.motion.csv", "must name a file"))
+            }
+            (None, false) => {
+                Err(self.invalid("tank.motion", "names no degree of freedom and no `csv`"))
+            }
+            _ => Ok(()),
+        }
     }
 }
 

@@ -96,6 +96,49 @@ impl Case {
             .tolerance
             .unwrap_or(self.scheme.defaults().tolerance)
     }
+    /// How far the tank's walls may travel from their initial place (m): `tank.travel`,
+    /// or its default (see the key's documentation); 0 for a fixed tank.
+    pub fn tank_travel(&self) -> f64 {
+        let t = &self.tank;
+        if !t.movable && t.motion.is_none() {
+            return 0.0;
+        }
+        if let Some(v) = t.travel {
+            return v;
+        }
+        let extent = t
+            .min
+            .iter()
+            .zip(&t.max)
+            .map(|(a, b)| b - a)
+            .fold(0.0, f64::max);
+        match &t.motion {
+            Some(m) if m.csv.is_none() => {
+                // The walls' largest distance from the reference point: a corner of the
+                // box the wall layers fill.
+                let pad = f64::from(self.particles.wall_layers) * self.particles.d0;
+                let r0 = |k: usize| {
+                    t.reference
+                        .as_ref()
+                        .map_or(0.0, |r| r.get(k).copied().unwrap_or(0.0))
+                };
+                let radius = (0..t.min.len())
+                    .map(|k| {
+                        let a = (t.min[k] - pad - r0(k)).abs();
+                        let b = (t.max[k] + pad - r0(k)).abs();
+                        a.max(b).powi(2)
+                    })
+                    .sum::<f64>()
+                    .sqrt();
+                let amp = |s: &Option<Sine>| s.map_or(0.0, |s| s.amplitude.abs());
+                amp(&m.surge)
+                    + amp(&m.sway)
+                    + amp(&m.heave)
+                    + radius * (amp(&m.roll) + amp(&m.pitch) + amp(&m.yaw))
+            }
+            _ => 0.25 * extent,
+        }
+    }
     /// `free_surface.criterion` or its scheme's default.
     pub fn surface_test(&self) -> SurfaceTest {
         self.free_surface
@@ -337,10 +380,84 @@ pub struct Tank {
     /// false: the whole tank is one body.
     #[serde(default)]
     pub split_walls: bool,
-    /// Point about which the moments on the tank's bodies are given (m). Default the
-    /// origin.
+    /// Point about which the moments on the tank's bodies are given (m), and about
+    /// which a moving tank rotates. Default the origin.
     #[serde(default)]
     pub reference: Option<Vec<f64>>,
+    /// Whether the tank's rigid motion is an input, set before each step through every
+    /// interface like a movable obstacle's (all its walls move as one body, commanded
+    /// through the first: `<name>`, or `<name>.bottom` with `split_walls`). Default
+    /// false. Excludes `motion`.
+    #[serde(default)]
+    pub movable: bool,
+    /// How far a moving tank's walls may travel from their initial place (m): the
+    /// computational domain is widened by this. Default: with `motion` of sines, the
+    /// sum of the translation amplitudes plus each rotation amplitude (rad) times the
+    /// walls' largest distance from `reference`; otherwise a quarter of the tank's
+    /// largest extent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub travel: Option<f64>,
+    /// A prescribed motion of the tank (`[tank.motion]`): sines or a CSV time series.
+    /// Absent: the tank is fixed (or, with `movable`, moved by its input).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motion: Option<TankMotion>,
+}
+
+/// A prescribed tank motion (`[tank.motion]`): the displacement of the reference point
+/// and the rotation about it, each degree of freedom a sine or a column of a CSV file.
+/// Degrees of freedom (REP-103 in 3D: x forward, y left, z up): `surge` (x), `sway`
+/// (y), `heave` (z), `roll` (about x), `pitch` (about y), `yaw` (about z); rotations
+/// composed as yaw · pitch · roll. In 2D (x horizontal, y up, the section of a hull):
+/// `sway` (x), `heave` (y), `roll` (about z, counter-clockwise positive) only.
+#[derive(Debug, Clone, PartialEq, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TankMotion {
+    /// The amplitudes rise from 0 over this time (s, ≥ 0; a half-cosine ramp), and fall
+    /// to 0 over it before `stop`. Default 0.
+    #[serde(default)]
+    pub ramp: f64,
+    /// The motion ends at this time (s): the tank then rests where the motion left it
+    /// (the sines at their initial place). Absent: it never ends.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stop: Option<f64>,
+    /// x displacement in 3D (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub surge: Option<Sine>,
+    /// Horizontal displacement: x in 2D, y in 3D (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sway: Option<Sine>,
+    /// Vertical displacement: y in 2D, z in 3D (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heave: Option<Sine>,
+    /// Rotation about z in 2D, about x in 3D (rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub roll: Option<Sine>,
+    /// Rotation about y in 3D (rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pitch: Option<Sine>,
+    /// Rotation about z in 3D (rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub yaw: Option<Sine>,
+    /// A CSV time series instead of sines, relative to the case file: a header row
+    /// `t,` then degree-of-freedom names (any of the above), then rows of time (s,
+    /// increasing) and values (m, rad), interpolated linearly (velocities are the
+    /// segments' slopes); before the first row the first values hold, after the last
+    /// the last.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub csv: Option<String>,
+}
+
+/// One sinusoidal degree of freedom: amplitude · sin(2π t / period + phase).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sine {
+    /// Amplitude (m, or rad for rotations).
+    pub amplitude: f64,
+    /// Period (s).
+    pub period: f64,
+    /// Phase (rad). Default 0.
+    #[serde(default)]
+    pub phase: f64,
 }
 
 /// An axis-aligned box region.
@@ -517,6 +634,10 @@ pub enum ProbeSpec {
         name: String,
         /// Point (m).
         position: Vec<f64>,
+        /// A body the point is fixed to (e.g. the tank's name for a sensor on a moving
+        /// tank's wall): the point moves with the body's pose. Absent: fixed in space.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        moves_with: Option<String>,
     },
     /// Density of the particle nearest a point (kg/m³).
     Density {
@@ -524,6 +645,10 @@ pub enum ProbeSpec {
         name: String,
         /// Point (m).
         position: Vec<f64>,
+        /// A body the point is fixed to (e.g. the tank's name for a sensor on a moving
+        /// tank's wall): the point moves with the body's pose. Absent: fixed in space.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        moves_with: Option<String>,
     },
     /// Water level above a base point along the vertical axis (m).
     Height {
@@ -531,6 +656,10 @@ pub enum ProbeSpec {
         name: String,
         /// Base point (m); the level is measured from its vertical coordinate.
         position: Vec<f64>,
+        /// A body the point is fixed to (e.g. the tank's name for a sensor on a moving
+        /// tank's wall): the point moves with the body's pose. Absent: fixed in space.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        moves_with: Option<String>,
     },
     /// Surge front: the largest x of the fluid (m).
     Front {
@@ -540,6 +669,15 @@ pub enum ProbeSpec {
 }
 
 impl ProbeSpec {
+    /// The body the probe's point moves with, if any.
+    pub fn moves_with(&self) -> Option<&str> {
+        match self {
+            ProbeSpec::Pressure { moves_with, .. }
+            | ProbeSpec::Density { moves_with, .. }
+            | ProbeSpec::Height { moves_with, .. } => moves_with.as_deref(),
+            ProbeSpec::Front { .. } => None,
+        }
+    }
     /// The probe's name.
     pub fn name(&self) -> &str {
         match self {

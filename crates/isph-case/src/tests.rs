@@ -401,3 +401,52 @@ fn fuzz_findings_are_refused_with_their_key() {
 }
 
 mod params;
+
+/// The moving tank's keys: `movable` or `motion`, sines with positive periods, the
+/// degrees of freedom of the dimension, sines or a CSV file, sensors on named bodies.
+#[test]
+fn tank_motion_is_typed_and_validated() {
+    const SLOSH: &str = include_str!("../../../cases/sloshing_2d.toml");
+    let c = load_str(SLOSH, &[]).unwrap();
+    let s = c.build::<2>().unwrap();
+    assert!(s
+        .bodies
+        .iter()
+        .all(|b| b.moving && !b.movable && b.group == 0));
+    assert_eq!(s.probe_bodies[0], Some(1)); // p_left_0.1 on tank.left
+                                            // The domain is widened by the roll's sweep: 0.05 rad × the walls' corner radius.
+    assert!(
+        c.tank_travel() > 0.05 * 1.0 && c.tank_travel() < 0.05 * 1.2,
+        "{}",
+        c.tank_travel()
+    );
+    for (set, key) in [
+        (vec!["tank.movable=true"], "tank.movable"),
+        (vec!["tank.motion.roll.period=0"], "tank.motion.roll"),
+        (vec!["tank.motion.roll.amplitude=nan"], "tank.motion.roll"),
+        (vec!["tank.motion.ramp=-1"], "tank.motion.ramp"),
+        (vec!["tank.motion.stop=1.5"], "tank.motion.stop"),
+        (
+            vec!["tank.motion.yaw={amplitude=0.1, period=1}"],
+            "tank.motion.yaw",
+        ),
+        (vec!["tank.motion.csv=\"m.csv\""], "tank.motion.csv"),
+        (vec!["tank.travel=-1"], "tank.travel"),
+        (vec!["probes.0.moves_with=\"hull\""], "probes.0.moves_with"),
+    ] {
+        let set: Vec<String> = set.into_iter().map(String::from).collect();
+        let e = load_str(SLOSH, &set).unwrap_err().to_string();
+        assert!(e.contains(&format!("`{key}`")), "{set:?}: {e}");
+    }
+    // A fixed tank has no travel, and `travel` alone is refused.
+    let fixed = load_str(HYDRO, &[]).unwrap();
+    assert_eq!(fixed.tank_travel(), 0.0);
+    let e = load_str(HYDRO, &["tank.travel=0.1".into()])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("moving tank"), "{e}");
+    // A movable tank is commanded through its first body.
+    let m = load_str(HYDRO, &["tank.movable=true".into()]).unwrap();
+    let b = m.build::<2>().unwrap().bodies;
+    assert!(b[0].movable && b[0].moving);
+}

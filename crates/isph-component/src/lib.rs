@@ -17,6 +17,7 @@ mod cplugin;
 mod error;
 pub mod ffi;
 mod grid;
+mod motion;
 mod plugin;
 mod sim;
 mod state;
@@ -105,11 +106,11 @@ impl Component {
     ) -> Result<Self, ComponentError> {
         let (sim, bodies, probes) = match case.dimension {
             2 => {
-                let (i, b, p) = Inner::<2>::new(&case)?;
+                let (i, b, p) = Inner::<2>::new(&case, base_dir.as_deref())?;
                 (Sim::D2(Box::new(i)), b, p)
             }
             _ => {
-                let (i, b, p) = Inner::<3>::new(&case)?;
+                let (i, b, p) = Inner::<3>::new(&case, base_dir.as_deref())?;
                 (Sim::D3(Box::new(i)), b, p)
             }
         };
@@ -125,11 +126,15 @@ impl Component {
             frame_interval: case.output.frame_interval,
             end_time: case.time.end,
         };
-        let poses = meta
+        let mut poses: Vec<RigidMotion> = meta
             .bodies
             .iter()
             .map(|b| RigidMotion::at_rest(b.reference))
             .collect();
+        match &sim {
+            Sim::D2(s) => s.prescribed_poses(&mut poses),
+            Sim::D3(s) => s.prescribed_poses(&mut poses),
+        }
         let mut c = Self {
             case,
             base_dir,
@@ -315,7 +320,13 @@ impl Component {
         let motion = motion.checked(self.meta.dimension).map_err(|why| {
             ComponentError::InvalidArgument(format!("motion of `{}`: {why}", b.name))
         })?;
-        self.poses[body] = motion;
+        // The walls of a tank move as one: the motion commanded for its first body is
+        // every wall's.
+        for (pose, b) in self.poses.iter_mut().zip(&self.meta.bodies) {
+            if b.group == body {
+                *pose = motion;
+            }
+        }
         Ok(())
     }
 
@@ -375,15 +386,23 @@ impl Component {
         r?;
         let poses = self.poses.clone();
         let rep = with_sim_mut!(self, s => s.advance(&poses, t, h))?;
-        // Advance the poses of the movable bodies to t + h.
-        for (m, b) in self.poses.iter_mut().zip(&self.meta.bodies) {
-            if !b.movable {
+        // Advance the commanded poses to t + h; the prescribed ones are the motion's
+        // at t + h.
+        let leaders: Vec<bool> = self
+            .meta
+            .bodies
+            .iter()
+            .map(|b| self.meta.bodies[b.group].movable)
+            .collect();
+        for (m, follows_input) in self.poses.iter_mut().zip(leaders) {
+            if !follows_input {
                 continue;
             }
             let (c, q) = advanced_pose(m, h);
             m.position = c.into();
             m.orientation = [q.w, q.i, q.j, q.k];
         }
+        with_sim!(self, s => s.prescribed_poses(&mut self.poses));
         self.outputs.steps += 1;
         self.outputs.report = rep;
         self.refresh_outputs();
@@ -498,6 +517,7 @@ impl Component {
             let (st, poses, steps) = state::decode(buf, template, nb, fp)?;
             s.solver.set_state(st)?;
             s.reset_mean();
+            s.move_probes(&poses, 0.0);
             self.poses = poses;
             steps
         });

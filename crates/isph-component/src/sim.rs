@@ -12,8 +12,15 @@ pub(crate) struct Inner<const D: usize> {
     pub(crate) backup: State<D>,
     /// Where every sub-step sequence is cut (`time.grid`).
     pub(crate) grid: grid::TimeGrid,
-    /// For each movable body: (particle id, offset from the initial reference point).
+    /// For each moving body: (particle id, offset from the initial reference point).
     pub(crate) local: Vec<Vec<(u32, Vector3<f64>)>>,
+    /// The tank's prescribed motion (`[tank.motion]`), and per body whether its pose is
+    /// that motion's.
+    pub(crate) prescribed: Option<motion::PrescribedMotion>,
+    pub(crate) follows_prescribed: Vec<bool>,
+    /// Per probe, the body its point moves with and the point's offset from that body's
+    /// initial reference point (`moves_with`).
+    pub(crate) probe_attach: Vec<Option<(usize, Vector3<f64>)>>,
     /// Per body, the load (force, moment about the origin) averaged over the solver
     /// steps of the last `do_step`, weighted by their Δt: impulse / h.
     pub(crate) mean: Vec<BodyLoad>,
@@ -58,8 +65,10 @@ pub(crate) fn advanced_pose(m: &RigidMotion, tau: f64) -> (Vector3<f64>, UnitQua
 impl<const D: usize> Inner<D> {
     pub(crate) fn new(
         case: &LoadedCase,
+        base_dir: Option<&std::path::Path>,
     ) -> Result<(Self, Vec<BodyMeta>, Vec<ProbeMeta>), ComponentError> {
         let setup = case.build::<D>()?;
+        let prescribed = motion::PrescribedMotion::from_case(case, base_dir)?;
         let bodies: Vec<BodyMeta> = setup
             .bodies
             .iter()
@@ -67,6 +76,7 @@ impl<const D: usize> Inner<D> {
                 name: b.name.clone(),
                 index: b.index as usize,
                 movable: b.movable,
+                group: b.group as usize,
                 reference: b.reference,
                 n_particles: b.n_particles,
             })
@@ -84,7 +94,7 @@ impl<const D: usize> Inner<D> {
         let mut local = vec![Vec::new(); bodies.len()];
         for i in 0..setup.particles.len() {
             let b = setup.particles.body[i];
-            if setup.particles.kind[i] == Kind::Wall && bodies[b as usize].movable {
+            if setup.particles.kind[i] == Kind::Wall && setup.bodies[b as usize].moving {
                 let r = Vector3::from(bodies[b as usize].reference);
                 local[b as usize].push((setup.particles.id[i], pad3(&setup.particles.pos[i]) - r));
             }
@@ -92,6 +102,20 @@ impl<const D: usize> Inner<D> {
         for l in &mut local {
             l.sort_by_key(|(id, _)| *id);
         }
+        let follows_prescribed = setup
+            .bodies
+            .iter()
+            .map(|b| prescribed.is_some() && b.moving && !setup.bodies[b.group as usize].movable)
+            .collect();
+        let probe_attach = setup
+            .probes
+            .iter()
+            .zip(&setup.probe_bodies)
+            .map(|(p, b)| {
+                let (b, x) = ((*b)?, p.kind.position()?);
+                Some((b, pad3(&x) - Vector3::from(bodies[b].reference)))
+            })
+            .collect();
         let solver = Solver::new(setup.params.clone(), setup.particles)?;
         let backup = solver.state().clone();
         Ok((
@@ -100,6 +124,9 @@ impl<const D: usize> Inner<D> {
                 backup,
                 grid: grid::TimeGrid::new(case.case.grid()),
                 local,
+                prescribed,
+                follows_prescribed,
+                probe_attach,
                 mean: vec![BodyLoad::default(); bodies.len()],
                 probe_sum: vec![0.0; setup.probes.len()],
                 probe_span: 0.0,
@@ -120,10 +147,7 @@ impl<const D: usize> Inner<D> {
             if local.is_empty() {
                 continue;
             }
-            let m = &poses[b];
-            let v = Vector3::from(m.velocity);
-            let w = Vector3::from(m.angular_velocity);
-            let (c, q) = advanced_pose(m, tau);
+            let (c, q, v, w) = self.body_pose(poses, b, tau);
             let f = |id: u32| {
                 let k = local
                     .binary_search_by_key(&id, |(i, _)| *i)
@@ -138,6 +162,64 @@ impl<const D: usize> Inner<D> {
         Ok(())
     }
 
+    /// Body `b`'s reference point, orientation, velocity and angular velocity `tau`
+    /// seconds into the current call: its prescribed motion at the solver's time, or
+    /// its commanded pose advanced by `tau`.
+    fn body_pose(
+        &self,
+        poses: &[RigidMotion],
+        b: usize,
+        tau: f64,
+    ) -> (
+        Vector3<f64>,
+        UnitQuaternion<f64>,
+        Vector3<f64>,
+        Vector3<f64>,
+    ) {
+        let m = match (&self.prescribed, self.follows_prescribed[b]) {
+            (Some(p), true) => p.at(self.solver.time()),
+            _ => poses[b],
+        };
+        let tau = if self.follows_prescribed[b] { 0.0 } else { tau };
+        let (c, q) = advanced_pose(&m, tau);
+        (
+            c,
+            q,
+            Vector3::from(m.velocity),
+            Vector3::from(m.angular_velocity),
+        )
+    }
+
+    /// Put the probes that move with a body at their place `tau` seconds into the
+    /// current call.
+    pub(crate) fn move_probes(&mut self, poses: &[RigidMotion], tau: f64) {
+        for k in 0..self.probes.len() {
+            let Some((b, offset)) = self.probe_attach[k] else {
+                continue;
+            };
+            let (c, q, _, _) = self.body_pose(poses, b, tau);
+            let x = unpad::<D>(&(c + q * offset));
+            match &mut self.probes[k].kind {
+                ProbeKind::Pressure { position }
+                | ProbeKind::Density { position }
+                | ProbeKind::Height { position } => *position = x,
+                ProbeKind::Front => {}
+            }
+        }
+    }
+
+    /// The poses of the bodies that follow the prescribed motion, at the solver's time.
+    pub(crate) fn prescribed_poses(&self, poses: &mut [RigidMotion]) {
+        if let Some(p) = &self.prescribed {
+            let m = p.at(self.solver.time());
+            for (pose, f) in poses.iter_mut().zip(&self.follows_prescribed) {
+                if *f {
+                    *pose = m;
+                }
+            }
+        }
+    }
+
     pub(crate) fn advance(
         &mut self,
         poses: &[RigidMotion],
@@ -150,6 +232,7 @@ impl<const D: usize> Inner<D> {
             // Roll back: the component is where it was before the call, to the byte
             // (particle order, densities and flags as they were).
             self.solver.rollback(&self.backup);
+            self.move_probes(poses, 0.0);
         }
         r
     }
@@ -214,6 +297,7 @@ impl<const D: usize> Inner<D> {
                     m.moment[k] += r.dt * l.moment[k];
                 }
             }
+            self.move_probes(poses, span + r.dt);
             for (m, pr) in self.probe_sum.iter_mut().zip(&self.probes) {
                 if matches!(pr.kind, ProbeKind::Pressure { .. }) {
                     *m += r.dt * self.solver.probe_value(&pr.kind);
@@ -237,8 +321,9 @@ impl<const D: usize> Inner<D> {
                 m.moment.iter_mut().for_each(|f| *f /= span);
             }
         }
-        // Leave the bodies at their end-of-step pose.
+        // Leave the bodies (and the probes on them) at their end-of-step pose.
         self.place_bodies(poses, h)?;
+        self.move_probes(poses, h);
         Ok(rep)
     }
 

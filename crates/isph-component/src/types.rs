@@ -23,8 +23,12 @@ pub struct BodyMeta {
     pub name: String,
     /// Index in [`Outputs::loads`].
     pub index: usize,
-    /// Whether its motion may be prescribed.
+    /// Whether its motion is an input (`Component::set_body_motion`): a movable obstacle,
+    /// or the first body of a movable tank.
     pub movable: bool,
+    /// The body whose motion it follows (index in [`Metadata::bodies`]): itself, or the
+    /// tank's first body for each wall of a moving tank.
+    pub group: usize,
     /// Initial reference point (m): moments are about the body's current reference point.
     pub reference: [f64; 3],
     /// Number of dummy particles.

@@ -257,6 +257,7 @@ pub fn still_tank(case: &Case, o: &CalibrateOptions) -> Result<Case, CalibrateEr
     let mut a = horiz(0.5 * o.width);
     a.push(0.5 * case.particles.d0);
     c.probes = vec![ProbeSpec::Pressure {
+        moves_with: None,
         name: "p_a".into(),
         position: a,
     }];
