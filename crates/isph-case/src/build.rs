@@ -192,14 +192,30 @@ impl LoadedCase {
         let lattice = |idx: &[i64; D]| {
             SVector::<f64, D>::from_fn(|k, _| tank.min[k] + (idx[k] as f64 + 0.5) * d0)
         };
+        // Every obstacle's bounding box (a shaped one's from its shape).
         let obstacles: Vec<Aabb<D>> = c
             .obstacles
             .iter()
-            .map(|o| Aabb {
-                min: vec_of::<D>(&o.min),
-                max: vec_of::<D>(&o.max),
+            .zip(&self.solids)
+            .map(|(o, solid)| match solid {
+                Some(s) => {
+                    let (lo, hi) = s.bbox();
+                    Aabb {
+                        min: vec_of::<D>(&lo),
+                        max: vec_of::<D>(&hi),
+                    }
+                }
+                None => Aabb {
+                    min: vec_of::<D>(&o.min),
+                    max: vec_of::<D>(&o.max),
+                },
             })
             .collect();
+        let p3 = |x: &SVector<f64, D>| {
+            let mut p = [0.0; 3];
+            p[..D].copy_from_slice(x.as_slice());
+            p
+        };
         let waters: Vec<Aabb<D>> = c
             .water
             .iter()
@@ -215,9 +231,16 @@ impl LoadedCase {
         for_each_index::<D>(&[0; D], &n_in, |idx| {
             let x = lattice(idx);
             let in_water = waters.iter().any(|w| w.contains(&x));
-            let in_obstacle = obstacles
-                .iter()
-                .any(|o| (0..D).all(|k| x[k] > o.min[k] - clear && x[k] < o.max[k] + clear));
+            let in_obstacle = obstacles.iter().zip(&self.solids).any(|(o, solid)| {
+                let near_box = (0..D).all(|k| x[k] > o.min[k] - clear && x[k] < o.max[k] + clear);
+                match solid {
+                    // Inside the shape or within `clear` of its surface.
+                    Some(s) => {
+                        near_box && (s.contains(p3(&x)) || s.boundary_distance(p3(&x)) < clear)
+                    }
+                    None => near_box,
+                }
+            });
             if in_water && !in_obstacle {
                 particles.push(x, Kind::Fluid, NO_BODY);
             }
@@ -310,6 +333,35 @@ impl LoadedCase {
         // Obstacles: hollow boxes of `layers` dummy layers on their own lattice.
         for (b, (o, spec)) in obstacles.iter().zip(&c.obstacles).enumerate() {
             let before = particles.len();
+            if let Some(solid) = &self.solids[b] {
+                // A shaped obstacle: the points of the tank's lattice inside it within
+                // `layers` spacings of its surface, so that fluid and dummies share one
+                // lattice (Adami et al. 2012's dummy layers, voxelised).
+                let depth = f64::from(c.particles.wall_layers) * d0;
+                let (mut lo, mut hi) = ([0i64; D], [0i64; D]);
+                for k in 0..D {
+                    lo[k] = ((o.min[k] - tank.min[k]) / d0).floor() as i64 - 1;
+                    hi[k] = ((o.max[k] - tank.min[k]) / d0).ceil() as i64 + 1;
+                }
+                for_each_index::<D>(&lo, &hi, |idx| {
+                    let x = lattice(idx);
+                    let q = p3(&x);
+                    if solid.contains(q) && solid.boundary_distance(q) < depth {
+                        particles.push(x, Kind::Wall, (n_tank + b) as u16);
+                    }
+                });
+                let centre: Vec<f64> = (0..D).map(|k| 0.5 * (o.min[k] + o.max[k])).collect();
+                bodies.push(BodyInfo {
+                    name: spec.name.clone(),
+                    index: (n_tank + b) as u16,
+                    n_particles: particles.len() - before,
+                    movable: spec.movable,
+                    moving: spec.movable,
+                    group: (n_tank + b) as u16,
+                    reference: pad(spec.reference.as_deref().unwrap_or(&centre)),
+                });
+                continue;
+            }
             let mut n_o = [0i64; D];
             for k in 0..D {
                 n_o[k] = ((o.max[k] - o.min[k]) / d0).round().max(1.0) as i64;

@@ -10,6 +10,8 @@
 #![allow(clippy::needless_range_loop)]
 
 mod build;
+mod shape;
+pub use shape::Solid;
 pub mod defaults;
 pub mod schema;
 
@@ -56,6 +58,11 @@ pub struct LoadedCase {
     pub case: Case,
     /// The TOML text after overrides (for line numbers and provenance).
     pub source: String,
+    /// The folder relative paths in the case start from (the case file's; `None`: the
+    /// working directory).
+    pub base_dir: Option<std::path::PathBuf>,
+    /// Per obstacle, its shape when it is not a box (`polygon`, `stl`), read at load.
+    pub solids: Vec<Option<Solid>>,
 }
 
 impl std::ops::Deref for LoadedCase {
@@ -71,14 +78,29 @@ pub fn load_file(path: &Path, overrides: &[String]) -> Result<LoadedCase, CaseEr
         path: path.display().to_string(),
         message: e.to_string(),
     })?;
-    load_str(&src, overrides)
+    load_in(&src, overrides, path.parent().map(Path::to_path_buf))
 }
 
 /// Parse and validate case text, after applying `KEY=VALUE` overrides.
 pub fn load_str(src: &str, overrides: &[String]) -> Result<LoadedCase, CaseError> {
+    load_in(src, overrides, None)
+}
+
+/// [`load_str`] with relative paths (meshes) taken from `base_dir`.
+pub fn load_in(
+    src: &str,
+    overrides: &[String],
+    base_dir: Option<std::path::PathBuf>,
+) -> Result<LoadedCase, CaseError> {
     let source = apply_overrides(src, overrides)?;
     let case: Case = toml::from_str(&source).map_err(|e| CaseError::Parse(e.to_string()))?;
-    let loaded = LoadedCase { case, source };
+    let mut loaded = LoadedCase {
+        case,
+        source,
+        base_dir,
+        solids: vec![],
+    };
+    loaded.solids = loaded.read_solids()?;
     loaded.validate()?;
     Ok(loaded)
 }
@@ -337,18 +359,27 @@ impl LoadedCase {
             vec![c.tank.name.clone()]
         };
         for (i, o) in c.obstacles.iter().enumerate() {
-            vec_len(&format!("obstacles.{i}.min"), &o.min)?;
-            vec_len(&format!("obstacles.{i}.max"), &o.max)?;
             if let Some(r) = &o.reference {
                 vec_len(&format!("obstacles.{i}.reference"), r)?;
             }
-            if (0..dim).any(|k| o.max[k] <= o.min[k]) {
-                return Err(self.invalid(
-                    &format!("obstacles.{i}.max"),
-                    "every component must exceed min",
-                ));
-            }
-            if !inside_tank(&o.min) || !inside_tank(&o.max) {
+            let (lo, hi) = match self.solids.get(i).and_then(Option::as_ref) {
+                Some(s) => {
+                    let (lo, hi) = s.bbox();
+                    (lo[..dim].to_vec(), hi[..dim].to_vec())
+                }
+                None => {
+                    vec_len(&format!("obstacles.{i}.min"), &o.min)?;
+                    vec_len(&format!("obstacles.{i}.max"), &o.max)?;
+                    if (0..dim).any(|k| o.max[k] <= o.min[k]) {
+                        return Err(self.invalid(
+                            &format!("obstacles.{i}.max"),
+                            "every component must exceed min",
+                        ));
+                    }
+                    (o.min.clone(), o.max.clone())
+                }
+            };
+            if !inside_tank(&lo) || !inside_tank(&hi) {
                 return Err(
                     self.invalid(&format!("obstacles.{i}"), "obstacle lies outside the tank")
                 );
@@ -468,6 +499,63 @@ impl LoadedCase {
 }
 
 impl LoadedCase {
+    /// Read the obstacles' shapes: a polygon (2D, at least 3 finite vertices, of
+    /// non-zero area) or an STL surface (3D, closed); a box has neither, and no
+    /// obstacle both a shape and `min`/`max`.
+    fn read_solids(&self) -> Result<Vec<Option<Solid>>, CaseError> {
+        let dim = self.case.dimension;
+        self.case
+            .obstacles
+            .iter()
+            .enumerate()
+            .map(|(i, o)| {
+                let boxed = !o.min.is_empty() || !o.max.is_empty();
+                match (&o.polygon, &o.stl) {
+                    (Some(_), Some(_)) => Err(self.invalid(
+                        &format!("obstacles.{i}.stl"),
+                        "an obstacle is a polygon, a mesh or a box: not both `polygon` and `stl`",
+                    )),
+                    (Some(_), _) | (_, Some(_)) if boxed => Err(self.invalid(
+                        &format!("obstacles.{i}.min"),
+                        "a shaped obstacle (`polygon`, `stl`) takes no `min`/`max`",
+                    )),
+                    (Some(v), None) => {
+                        let key = format!("obstacles.{i}.polygon");
+                        if dim != 2 {
+                            return Err(self
+                                .invalid(&key, "polygons are 2D obstacles; a 3D one is an `stl`"));
+                        }
+                        if v.len() < 3 || v.iter().flatten().any(|x| !x.is_finite()) {
+                            return Err(self.invalid(&key, "needs at least 3 finite vertices"));
+                        }
+                        let s = Solid::Polygon(v.clone());
+                        if s.measure() <= 0.0 {
+                            return Err(self.invalid(&key, "encloses no area"));
+                        }
+                        Ok(Some(s))
+                    }
+                    (None, Some(file)) => {
+                        let key = format!("obstacles.{i}.stl");
+                        if dim != 3 {
+                            return Err(self.invalid(
+                                &key,
+                                "STL meshes are 3D obstacles; a 2D one is a `polygon`",
+                            ));
+                        }
+                        let path = match &self.base_dir {
+                            Some(d) => d.join(file),
+                            None => std::path::PathBuf::from(file),
+                        };
+                        Solid::read_stl(&path).map(Some).map_err(|why| {
+                            self.invalid(&key, format!("`{}`: {why}", path.display()))
+                        })
+                    }
+                    (None, None) => Ok(None),
+                }
+            })
+            .collect()
+    }
+
     /// The moving tank's keys: `movable` or `motion`, a travel ≥ 0, sines with positive
     /// periods and finite amplitudes and phases, the degrees of freedom of the case's
     /// dimension, a ramp that fits before `stop`, sines or a CSV file.

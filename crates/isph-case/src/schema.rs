@@ -476,15 +476,25 @@ pub struct BoxRegion {
 pub struct Obstacle {
     /// Body name, unique among bodies.
     pub name: String,
-    /// Lower corner (m).
+    /// A box obstacle's lower corner (m); not with `polygon` or `stl`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub min: Vec<f64>,
-    /// Upper corner (m).
+    /// A box obstacle's upper corner (m); not with `polygon` or `stl`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub max: Vec<f64>,
+    /// 2D: the obstacle is this closed polygon instead of a box (m; vertices in order,
+    /// the last joined to the first), e.g. a wedge on the floor for a sloped floor.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub polygon: Option<Vec<[f64; 2]>>,
+    /// 3D: the obstacle is the solid a closed STL surface bounds (ASCII or binary, in
+    /// metres; path relative to the case file), instead of a box.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stl: Option<String>,
     /// Whether external code may prescribe the body's rigid motion. Default false.
     #[serde(default)]
     pub movable: bool,
     /// Point about which its moment is given, and about which it rotates when moved
-    /// (m). Default the box centre.
+    /// (m). Default the centre of its bounding box.
     #[serde(default)]
     pub reference: Option<Vec<f64>>,
 }

@@ -450,3 +450,61 @@ fn tank_motion_is_typed_and_validated() {
     let b = m.build::<2>().unwrap().bodies;
     assert!(b[0].movable && b[0].moving);
 }
+
+/// Shaped obstacles: a polygon in 2D, an STL mesh in 3D (read relative to the case
+/// file), never both, never with `min`/`max`; bad shapes are errors naming the key.
+#[test]
+fn shaped_obstacles_are_read_and_validated() {
+    let root = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../cases"));
+    let slope = load_file(&root.join("sloped_floor_2d.toml"), &[]).unwrap();
+    assert!(matches!(slope.solids[0], Some(Solid::Polygon(_))));
+    let s = slope.build::<2>().unwrap();
+    // The trapezoid's 4-layer shell on the tank's lattice, and no fluid inside it.
+    assert!(s.bodies[1].n_particles > 300, "{:?}", s.bodies[1]);
+    let block = load_file(&root.join("stl_obstacle_3d.toml"), &[]).unwrap();
+    let b = block.build::<3>().unwrap();
+    assert_eq!(b.bodies[1].n_particles, 192);
+    assert_eq!(b.particles.n_fluid(), 16 * 16 * 12 - 192);
+    for (file, set, key) in [
+        (
+            "sloped_floor_2d.toml",
+            "obstacles.0.polygon=[[0.3, 0.0], [1.0, 0.0]]",
+            "obstacles.0.polygon",
+        ),
+        (
+            "sloped_floor_2d.toml",
+            "obstacles.0.polygon=[[0.3, 0.0], [0.5, 0.0], [0.7, 0.0]]",
+            "obstacles.0.polygon",
+        ),
+        (
+            "sloped_floor_2d.toml",
+            "obstacles.0.polygon=[[0.3, 0.0], [1.5, 0.0], [1.0, 0.4]]",
+            "obstacles.0",
+        ),
+        (
+            "sloped_floor_2d.toml",
+            "obstacles.0.min=[0.1, 0.1]",
+            "obstacles.0.min",
+        ),
+        (
+            "sloped_floor_2d.toml",
+            "obstacles.0.stl=\"meshes/step_block.stl\"",
+            "obstacles.0.stl",
+        ),
+        (
+            "stl_obstacle_3d.toml",
+            "obstacles.0.stl=\"meshes/missing.stl\"",
+            "obstacles.0.stl",
+        ),
+        (
+            "stl_obstacle_3d.toml",
+            "obstacles.0.stl=\"make_step_block.py\"",
+            "obstacles.0.stl",
+        ),
+    ] {
+        let e = load_file(&root.join(file), &[set.to_string()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(&format!("`{key}`")), "{set}: {e}");
+    }
+}

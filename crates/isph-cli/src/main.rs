@@ -56,6 +56,10 @@ enum Command {
         /// Override a case key (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        /// Also write the initial particles (fluid, walls, obstacles) as a VTK PolyData
+        /// frame for ParaView (binary; `kind` 1 marks the dummies).
+        #[arg(long, value_name = "FILE.vtp")]
+        frame: Option<PathBuf>,
     },
     /// The hydrostatic preanalysis (Asai 2012, Sec. 4): run the still tank matching the
     /// case's d0 and Δt for a sweep of α in parallel, score each α (bottom-pressure
@@ -254,11 +258,11 @@ fn run_main() -> Result<()> {
             );
             Ok(())
         }
-        Command::Check { case, set } => {
+        Command::Check { case, set, frame } => {
             let loaded = load(&case, &set)?;
             match loaded.dimension {
-                2 => run::check::<2>(&loaded),
-                _ => run::check::<3>(&loaded),
+                2 => run::check::<2>(&loaded, frame.as_deref()),
+                _ => run::check::<3>(&loaded, frame.as_deref()),
             }
         }
         Command::Calibrate {

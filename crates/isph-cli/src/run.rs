@@ -4,9 +4,18 @@ use anyhow::Result;
 use isph_case::LoadedCase;
 use isph_core::Solver;
 
-/// `isph check`: validate, build the particles, print counts and the memory estimate.
-pub fn check<const D: usize>(case: &LoadedCase) -> Result<()> {
+/// `isph check`: validate, build the particles, print counts and the memory estimate;
+/// with `frame`, write the initial particles there as a VTP frame.
+pub fn check<const D: usize>(case: &LoadedCase, frame: Option<&std::path::Path>) -> Result<()> {
     let setup = case.build::<D>()?;
+    if let Some(path) = frame {
+        isph_io::write_vtp(path, &setup.particles, isph_io::VtpEncoding::Binary)?;
+        println!(
+            "frame           {} ({} particles)",
+            path.display(),
+            setup.particles.len()
+        );
+    }
     let n = setup.particles.len();
     let solver = Solver::new(setup.params.clone(), setup.particles.clone())?;
     let mem = isph_case::estimate_memory_bytes(n, D, case.particles.h_over_d0);

@@ -123,6 +123,32 @@ fn run_writes_probes_summary_and_frames() {
     }
 }
 
+/// `isph check --frame` writes the initial particles of a case with an STL obstacle
+/// (found relative to the case file) for ParaView.
+#[test]
+fn check_writes_the_initial_particles() {
+    let dir = scratch("check_frame");
+    let frame = dir.join("initial.vtp");
+    // Run from another folder: the mesh path is the case file's.
+    let o = isph()
+        .args(["check"])
+        .arg(repo().join("cases/stl_obstacle_3d.toml"))
+        .arg("--frame")
+        .arg(&frame)
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        s.contains("body            block (192 dummy particles)"),
+        "{s}"
+    );
+    let vtp = std::fs::read(&frame).unwrap();
+    let head = String::from_utf8_lossy(&vtp[..400.min(vtp.len())]);
+    assert!(head.contains("NumberOfPoints=\"11136\""), "{head}");
+}
+
 #[test]
 fn check_prints_counts_and_memory() {
     let o = run(&["check", "cases/hydrostatic_2d.toml"]);

@@ -154,7 +154,8 @@ pub fn run(
 /// The case and case folder of a restart point, for [`run_with`]'s `case` and
 /// `case_dir`.
 pub fn resumed_case(c: &Checkpoint, dir: &Path) -> Result<LoadedCase, RestartError> {
-    isph_case::load_str(&c.record.case, &[]).map_err(|e| RestartError {
+    // Relative paths (meshes, a motion CSV) from the case's folder, as at the start.
+    isph_case::load_in(&c.record.case, &[], c.record.case_dir.clone()).map_err(|e| RestartError {
         path: dir.join(checkpoint::FILE),
         why: format!("its case does not load: {e}"),
     })
