@@ -72,3 +72,36 @@ fn hydrostatic_load_on_an_stl_obstacle_is_rho_g_times_its_projection() {
         "{f:?}"
     );
 }
+
+/// A box piercing the free surface, fixed with 5 cm of its 0.1 m below the still level
+/// (examples/python_mujoco/floating_box.toml, d0 = 0.01 m): the water under it wets its
+/// underside, which carries the buoyancy ρ g w d = 98.1 N/m (Archimedes).
+#[test]
+fn a_surface_piercing_box_carries_the_archimedes_buoyancy() {
+    let path = repo().join("examples/python_mujoco/floating_box.toml");
+    let set = [
+        "time.end=0.6",
+        "obstacles.0.min=[0.4, 0.35]",
+        "obstacles.0.max=[0.6, 0.45]",
+        "obstacles.0.movable=false",
+    ]
+    .map(String::from);
+    let mut c = Component::from_file(&path, &set).unwrap();
+    c.initialize().unwrap();
+    let b = c.body_index("box").unwrap();
+    let (mut fy, mut n) = (0.0, 0);
+    while c.time() < 0.6 - 1e-9 {
+        c.do_step(c.time(), 0.01).unwrap();
+        if c.time() > 0.3 {
+            fy += c.outputs().mean_loads[b].force[1];
+            n += 1;
+        }
+    }
+    let fy = fy / n as f64;
+    let exact = 1000.0 * 9.81 * 0.2 * 0.05;
+    eprintln!(
+        "buoyancy {fy:.2} N/m against {exact:.2} ({:+.2} %)",
+        100.0 * (fy / exact - 1.0)
+    );
+    assert!((fy / exact - 1.0).abs() < 0.02, "{fy} N/m against {exact}");
+}

@@ -41,6 +41,7 @@ impl<const D: usize> Solver<D> {
         // a floating pressure (ARCHITECTURE.md, "walls and the free surface").
         // Dummies with no fluid within 3h ("dry") are excluded from the PPE (spec §5.2 (b)).
         let criterion = self.params.surface_criterion;
+        let under2 = (UNDER_DUMMY * self.params.d0).powi(2);
         let ghosts = self.params.scheme.air_ghosts();
         let rho = &p.rho;
         let rref = self.rho_ref;
@@ -89,12 +90,19 @@ impl<const D: usize> Solver<D> {
                 let surface = touched
                     && if ghosts && kind[i] == Kind::Wall {
                         // With air ghosts a dummy is air (p = 0) only where no fluid
-                        // within 3h reaches its level (to within d0/2): the wall above
-                        // the waterline. Elsewhere it is a PPE unknown, as the fluid
-                        // next to it (ARCHITECTURE.md, "Air ghosts").
+                        // within 3h reaches its level (to within d0/2), the wall above
+                        // the waterline, and none lies right under it (within
+                        // `UNDER_DUMMY` of its vertical), the underside of a floating
+                        // body or a lid the water touches. Elsewhere it is a PPE unknown,
+                        // as the fluid next to it (ARCHITECTURE.md, "Air ghosts").
                         !row.iter().any(|&j| {
                             let j = j as usize;
-                            kind[j] == Kind::Fluid && (pos[j] - pos[i]).dot(&up) > -half_d0
+                            if kind[j] != Kind::Fluid {
+                                return false;
+                            }
+                            let d = pos[j] - pos[i];
+                            let v = d.dot(&up);
+                            v > -half_d0 || (v < 0.0 && (d - up * v).norm_squared() < under2)
                         })
                     } else {
                         match criterion {
