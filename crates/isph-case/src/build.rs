@@ -91,7 +91,7 @@ impl LoadedCase {
         // Domain: the walls' outer box, two kernel supports of margin, and room above an
         // open tank for splashes as high as the tank.
         // A moving tank's walls may travel `travel` (`Case::tank_travel`).
-        let margin = 6.0 * h + d0 + c.tank_travel();
+        let margin = 6.0 * h + d0 + c.tank_travel(self.motion_table.as_ref());
         let mut domain = Aabb {
             min: tank.min.map(|v| v - layers * d0 - margin),
             max: tank.max.map(|v| v + layers * d0 + margin),
@@ -271,24 +271,7 @@ impl LoadedCase {
         };
         let tank_ref = c.tank.reference.as_deref().map(pad).unwrap_or([0.0; 3]);
         // Tank bodies: one, or one per wall (floor, sides by axis, lid).
-        let mut names: Vec<String> = Vec::new();
-        if c.tank.split_walls {
-            names.push(format!("{}.bottom", c.tank.name));
-            let sides: &[(&str, &str)] = if D == 2 {
-                &[("left", "right")]
-            } else {
-                &[("left", "right"), ("front", "back")]
-            };
-            for (a, b) in sides {
-                names.push(format!("{}.{a}", c.tank.name));
-                names.push(format!("{}.{b}", c.tank.name));
-            }
-            if c.tank.lid {
-                names.push(format!("{}.lid", c.tank.name));
-            }
-        } else {
-            names.push(c.tank.name.clone());
-        }
+        let names = c.tank_body_names();
         let split = c.tank.split_walls;
         let n_side = 2 * (D - 1);
         let wall_body = |idx: &[i64; D]| -> u16 {

@@ -4,6 +4,11 @@
 use crate::defaults;
 use serde::{Deserialize, Serialize};
 
+mod geometry;
+mod plugins;
+pub use geometry::*;
+pub use plugins::*;
+
 /// A whole case file.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -96,9 +101,27 @@ impl Case {
             .tolerance
             .unwrap_or(self.scheme.defaults().tolerance)
     }
+    /// The tank's body names, in body order: the tank's name, or with `split_walls`
+    /// `<name>.bottom`, `.left`, `.right`, in 3D `.front`, `.back`, and `.lid` with a lid.
+    pub fn tank_body_names(&self) -> Vec<String> {
+        let t = &self.tank;
+        if !t.split_walls {
+            return vec![t.name.clone()];
+        }
+        let mut walls = vec!["bottom", "left", "right"];
+        if self.dimension == 3 {
+            walls.extend(["front", "back"]);
+        }
+        if t.lid {
+            walls.push("lid");
+        }
+        walls.iter().map(|w| format!("{}.{w}", t.name)).collect()
+    }
+
     /// How far the tank's walls may travel from their initial place (m): `tank.travel`,
-    /// or its default (see the key's documentation); 0 for a fixed tank.
-    pub fn tank_travel(&self) -> f64 {
+    /// or its default (see the key's documentation); 0 for a fixed tank. `table`: the
+    /// motion's CSV table, whose largest values then set the default.
+    pub fn tank_travel(&self, table: Option<&crate::MotionTable>) -> f64 {
         let t = &self.tank;
         if !t.movable && t.motion.is_none() {
             return 0.0;
@@ -106,30 +129,34 @@ impl Case {
         if let Some(v) = t.travel {
             return v;
         }
+        // The walls' largest distance from the reference point: a corner of the box
+        // the wall layers fill.
+        let pad = f64::from(self.particles.wall_layers) * self.particles.d0;
+        let r0 = |k: usize| {
+            t.reference
+                .as_ref()
+                .map_or(0.0, |r| r.get(k).copied().unwrap_or(0.0))
+        };
+        let radius = (0..t.min.len())
+            .map(|k| {
+                let a = (t.min[k] - pad - r0(k)).abs();
+                let b = (t.max[k] + pad - r0(k)).abs();
+                a.max(b).powi(2)
+            })
+            .sum::<f64>()
+            .sqrt();
         let extent = t
             .min
             .iter()
             .zip(&t.max)
             .map(|(a, b)| b - a)
             .fold(0.0, f64::max);
-        match &t.motion {
-            Some(m) if m.csv.is_none() => {
-                // The walls' largest distance from the reference point: a corner of the
-                // box the wall layers fill.
-                let pad = f64::from(self.particles.wall_layers) * self.particles.d0;
-                let r0 = |k: usize| {
-                    t.reference
-                        .as_ref()
-                        .map_or(0.0, |r| r.get(k).copied().unwrap_or(0.0))
-                };
-                let radius = (0..t.min.len())
-                    .map(|k| {
-                        let a = (t.min[k] - pad - r0(k)).abs();
-                        let b = (t.max[k] + pad - r0(k)).abs();
-                        a.max(b).powi(2)
-                    })
-                    .sum::<f64>()
-                    .sqrt();
+        match (&t.motion, table) {
+            (Some(_), Some(tab)) => {
+                let (tr, rot) = tab.amplitudes();
+                tr + radius * rot
+            }
+            (Some(m), None) if m.csv.is_none() => {
                 let amp = |s: &Option<Sine>| s.map_or(0.0, |s| s.amplitude.abs());
                 amp(&m.surge)
                     + amp(&m.sway)
@@ -139,6 +166,7 @@ impl Case {
             _ => 0.25 * extent,
         }
     }
+
     /// `free_surface.criterion` or its scheme's default.
     pub fn surface_test(&self) -> SurfaceTest {
         self.free_surface
@@ -359,280 +387,6 @@ pub enum Stepping {
 
 /// The largest Courant number a case may set (`time.cfl`).
 pub use isph_core::MAX_CFL;
-
-/// The tank.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct Tank {
-    /// Body name of the tank walls. Default "tank".
-    #[serde(default = "defaults::tank_name")]
-    pub name: String,
-    /// Inner lower corner (m).
-    pub min: Vec<f64>,
-    /// Inner upper corner (m); the walls extend to this height.
-    pub max: Vec<f64>,
-    /// Whether the tank has a lid. Default false (open top).
-    #[serde(default)]
-    pub lid: bool,
-    /// Report each wall as its own body, named `<name>.bottom`, `<name>.left` (x min),
-    /// `<name>.right` (x max), in 3D also `<name>.front` (y min) and `<name>.back`
-    /// (y max), and `<name>.lid`. Corner blocks belong to the floor (or lid). Default
-    /// false: the whole tank is one body.
-    #[serde(default)]
-    pub split_walls: bool,
-    /// Point about which the moments on the tank's bodies are given (m), and about
-    /// which a moving tank rotates. Default the origin.
-    #[serde(default)]
-    pub reference: Option<Vec<f64>>,
-    /// Whether the tank's rigid motion is an input, set before each step through every
-    /// interface like a movable obstacle's (all its walls move as one body, commanded
-    /// through the first: `<name>`, or `<name>.bottom` with `split_walls`). Default
-    /// false. Excludes `motion`.
-    #[serde(default)]
-    pub movable: bool,
-    /// How far a moving tank's walls may travel from their initial place (m): the
-    /// computational domain is widened by this. Default: with `motion` of sines, the
-    /// sum of the translation amplitudes plus each rotation amplitude (rad) times the
-    /// walls' largest distance from `reference`; otherwise a quarter of the tank's
-    /// largest extent.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub travel: Option<f64>,
-    /// A prescribed motion of the tank (`[tank.motion]`): sines or a CSV time series.
-    /// Absent: the tank is fixed (or, with `movable`, moved by its input).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub motion: Option<TankMotion>,
-}
-
-/// A prescribed tank motion (`[tank.motion]`): the displacement of the reference point
-/// and the rotation about it, each degree of freedom a sine or a column of a CSV file.
-/// Degrees of freedom (REP-103 in 3D: x forward, y left, z up): `surge` (x), `sway`
-/// (y), `heave` (z), `roll` (about x), `pitch` (about y), `yaw` (about z); rotations
-/// composed as yaw · pitch · roll. In 2D (x horizontal, y up, the section of a hull):
-/// `sway` (x), `heave` (y), `roll` (about z, counter-clockwise positive) only.
-#[derive(Debug, Clone, PartialEq, Default, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct TankMotion {
-    /// The amplitudes rise from 0 over this time (s, ≥ 0; a half-cosine ramp), and fall
-    /// to 0 over it before `stop`. Default 0.
-    #[serde(default)]
-    pub ramp: f64,
-    /// The motion ends at this time (s): the tank then rests where the motion left it
-    /// (the sines at their initial place). Absent: it never ends.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub stop: Option<f64>,
-    /// x displacement in 3D (m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub surge: Option<Sine>,
-    /// Horizontal displacement: x in 2D, y in 3D (m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub sway: Option<Sine>,
-    /// Vertical displacement: y in 2D, z in 3D (m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub heave: Option<Sine>,
-    /// Rotation about z in 2D, about x in 3D (rad).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub roll: Option<Sine>,
-    /// Rotation about y in 3D (rad).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub pitch: Option<Sine>,
-    /// Rotation about z in 3D (rad).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub yaw: Option<Sine>,
-    /// A CSV time series instead of sines, relative to the case file: a header row
-    /// `t,` then degree-of-freedom names (any of the above), then rows of time (s,
-    /// increasing) and values (m, rad), interpolated linearly (velocities are the
-    /// segments' slopes); before the first row the first values hold, after the last
-    /// the last.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub csv: Option<String>,
-}
-
-/// One sinusoidal degree of freedom: amplitude · sin(2π t / period + phase).
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct Sine {
-    /// Amplitude (m, or rad for rotations).
-    pub amplitude: f64,
-    /// Period (s).
-    pub period: f64,
-    /// Phase (rad). Default 0.
-    #[serde(default)]
-    pub phase: f64,
-}
-
-/// An axis-aligned box region.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct BoxRegion {
-    /// Lower corner (m).
-    pub min: Vec<f64>,
-    /// Upper corner (m).
-    pub max: Vec<f64>,
-}
-
-/// A solid obstacle.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct Obstacle {
-    /// Body name, unique among bodies.
-    pub name: String,
-    /// A box obstacle's lower corner (m); not with `polygon` or `stl`.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub min: Vec<f64>,
-    /// A box obstacle's upper corner (m); not with `polygon` or `stl`.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub max: Vec<f64>,
-    /// 2D: the obstacle is this closed polygon instead of a box (m; vertices in order,
-    /// the last joined to the first), e.g. a wedge on the floor for a sloped floor.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub polygon: Option<Vec<[f64; 2]>>,
-    /// 3D: the obstacle is the solid a closed STL surface bounds (ASCII or binary, in
-    /// metres; path relative to the case file), instead of a box.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub stl: Option<String>,
-    /// Whether external code may prescribe the body's rigid motion. Default false.
-    #[serde(default)]
-    pub movable: bool,
-    /// Point about which its moment is given, and about which it rotates when moved
-    /// (m). Default the centre of its bounding box.
-    #[serde(default)]
-    pub reference: Option<Vec<f64>>,
-}
-
-/// A plugin run around each step (`[[plugins]]`), chosen by `kind`.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum PluginSpec {
-    /// A plugin in a shared library with the C plugin ABI (`include/isph_plugin.h`).
-    C {
-        /// Name used in messages and errors.
-        name: String,
-        /// Path of the shared library; relative paths are taken from the case file's
-        /// folder.
-        path: String,
-        /// Free-form configuration string handed to the plugin at initialization.
-        #[serde(default)]
-        config: String,
-    },
-    /// The iceoryx2 shared-memory adapter (crate `isph-iox2`, docs/iceoryx2.md): runs
-    /// in programs built with it (`isph-iox2 run`, or `isph` built with the
-    /// `iceoryx2` feature).
-    Iceoryx2(Iceoryx2Settings),
-    /// The ROS 2 adapter (crate `isph-ros2`, docs/ros2.md): runs in programs built
-    /// with it (`isph-ros2 run`, or `isph` built with the `ros2` feature).
-    Ros2(Ros2Settings),
-}
-
-/// Settings of the ROS 2 adapter plugin (`[[plugins]] kind = "ros2"`).
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct Ros2Settings {
-    /// Name used in messages and errors. Default `ros2`.
-    #[serde(default = "defaults::ros2_name")]
-    pub name: String,
-    /// ROS namespace of every topic (absolute, e.g. `/isph`); absent = `/isph`.
-    #[serde(default)]
-    pub namespace: Option<String>,
-    /// DDS domain id; absent = the `ROS_DOMAIN_ID` environment variable, else 0.
-    #[serde(default)]
-    pub domain_id: Option<u16>,
-    /// `header.frame_id` of every message. Default `isph_world`.
-    #[serde(default = "defaults::ros2_frame_id")]
-    pub frame_id: String,
-    /// Publish the free-surface particles as a point cloud. Default true.
-    #[serde(default = "defaults::yes")]
-    pub free_surface: bool,
-    /// Publish `/clock` with the simulation time. Default true.
-    #[serde(default = "defaults::yes")]
-    pub clock: bool,
-}
-
-impl Default for Ros2Settings {
-    fn default() -> Self {
-        Self {
-            name: defaults::ros2_name(),
-            namespace: None,
-            domain_id: None,
-            frame_id: defaults::ros2_frame_id(),
-            free_surface: true,
-            clock: true,
-        }
-    }
-}
-
-/// Settings of the iceoryx2 adapter plugin (`[[plugins]] kind = "iceoryx2"`).
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct Iceoryx2Settings {
-    /// Name used in messages and errors. Default `iceoryx2`.
-    #[serde(default = "defaults::iceoryx2_name")]
-    pub name: String,
-    /// Prefix of every service name; absent = `isph/<case name>`.
-    #[serde(default)]
-    pub prefix: Option<String>,
-    /// Co-simulation handshake: before each coupling step, wait for the consumer's
-    /// command marked `last` for that step. Default false (run freely, never block).
-    #[serde(default)]
-    pub lockstep: bool,
-    /// How long lockstep waits for a command before the run stops with an error (s).
-    /// Default 10.
-    #[serde(default = "defaults::iceoryx2_timeout")]
-    pub timeout: f64,
-    /// Publish the free-surface particles after each coupling step. Default true.
-    #[serde(default = "defaults::yes")]
-    pub free_surface: bool,
-}
-
-impl Default for Iceoryx2Settings {
-    fn default() -> Self {
-        Self {
-            name: defaults::iceoryx2_name(),
-            prefix: None,
-            lockstep: false,
-            timeout: defaults::ICEORYX2_TIMEOUT,
-            free_surface: true,
-        }
-    }
-}
-
-impl Case {
-    /// The settings of the first `[[plugins]]` entry that `pick` accepts, after
-    /// appending `make()` when there is none (an adapter binary adds its own plugin
-    /// unless the case already has one).
-    pub fn plugin_or_insert<T>(
-        &mut self,
-        pick: fn(&mut PluginSpec) -> Option<&mut T>,
-        make: impl FnOnce() -> PluginSpec,
-    ) -> &mut T {
-        let i = match self.plugins.iter_mut().position(|p| pick(p).is_some()) {
-            Some(i) => i,
-            None => {
-                self.plugins.push(make());
-                self.plugins.len() - 1
-            }
-        };
-        pick(&mut self.plugins[i]).expect("`make` builds an entry that `pick` accepts")
-    }
-}
-
-impl PluginSpec {
-    /// The plugin's name.
-    pub fn name(&self) -> &str {
-        match self {
-            PluginSpec::C { name, .. } => name,
-            PluginSpec::Iceoryx2(s) => &s.name,
-            PluginSpec::Ros2(s) => &s.name,
-        }
-    }
-    /// The plugin's kind, as spelled in the case (`kind = "..."`).
-    pub fn kind(&self) -> &'static str {
-        match self {
-            PluginSpec::C { .. } => "c",
-            PluginSpec::Iceoryx2(_) => "iceoryx2",
-            PluginSpec::Ros2(_) => "ros2",
-        }
-    }
-}
 
 /// A probe, chosen by `kind`.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]

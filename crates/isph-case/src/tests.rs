@@ -416,9 +416,9 @@ fn tank_motion_is_typed_and_validated() {
     assert_eq!(s.probe_bodies[0], Some(1)); // p_left_0.1 on tank.left
                                             // The domain is widened by the roll's sweep: 0.05 rad × the walls' corner radius.
     assert!(
-        c.tank_travel() > 0.05 * 1.0 && c.tank_travel() < 0.05 * 1.2,
+        c.tank_travel(None) > 0.05 * 1.0 && c.tank_travel(None) < 0.05 * 1.2,
         "{}",
-        c.tank_travel()
+        c.tank_travel(None)
     );
     for (set, key) in [
         (vec!["tank.movable=true"], "tank.movable"),
@@ -440,7 +440,7 @@ fn tank_motion_is_typed_and_validated() {
     }
     // A fixed tank has no travel, and `travel` alone is refused.
     let fixed = load_str(HYDRO, &[]).unwrap();
-    assert_eq!(fixed.tank_travel(), 0.0);
+    assert_eq!(fixed.tank_travel(None), 0.0);
     let e = load_str(HYDRO, &["tank.travel=0.1".into()])
         .unwrap_err()
         .to_string();
@@ -507,4 +507,85 @@ fn shaped_obstacles_are_read_and_validated() {
             .to_string();
         assert!(e.contains(&format!("`{key}`")), "{set}: {e}");
     }
+}
+
+/// The review's cases: names that 2D split walls do not have, motions that would jump,
+/// fixed obstacles in a moving tank, free-surface keys the test does not use, and a
+/// motion CSV read (and checked) at load, its amplitudes setting the travel.
+#[test]
+fn moving_tank_edge_cases_are_refused_and_tables_read_at_load() {
+    const SLOSH: &str = include_str!("../../../cases/sloshing_2d.toml");
+    for (set, key) in [
+        (
+            vec!["probes.0.moves_with=\"tank.front\""],
+            "probes.0.moves_with",
+        ),
+        (
+            vec!["probes.0.moves_with=\"tank.lid\""],
+            "probes.0.moves_with",
+        ),
+        (
+            vec!["tank.motion.ramp=0", "tank.motion.stop=3"],
+            "tank.motion.stop",
+        ),
+        (
+            vec!["tank.motion.ramp=0", "tank.motion.roll.phase=0.5"],
+            "tank.motion.roll",
+        ),
+        (
+            vec!["obstacles=[{name = \"post\", min = [0.4, 0.0], max = [0.5, 0.1]}]"],
+            "obstacles.0.movable",
+        ),
+        (vec!["free_surface.threshold=20"], "free_surface.threshold"),
+    ] {
+        let set: Vec<String> = set.into_iter().map(String::from).collect();
+        let e = load_str(SLOSH, &set).unwrap_err().to_string();
+        assert!(e.contains(&format!("`{key}`")), "{set:?}: {e}");
+    }
+    let e = load_str(
+        HYDRO,
+        &[
+            "free_surface.criterion=\"neighbour_count\"".into(),
+            "free_surface.density_ratio=0.9".into(),
+        ],
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("`free_surface.density_ratio`"), "{e}");
+    let dir = std::env::temp_dir().join(format!("isph-motion-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let table = SLOSH.replace(
+        "roll = { amplitude = 0.05, period = 1.2 }",
+        "csv = \"m.csv\"",
+    );
+    std::fs::write(
+        dir.join("m.csv"),
+        "t,sway,roll\n0,0,0\n1,0.02,0.01\n2,-0.03,0\n",
+    )
+    .unwrap();
+    let c = load_in(&table, &[], Some(dir.clone())).unwrap();
+    let tab = c.motion_table.as_ref().unwrap();
+    assert_eq!(tab.columns, ["sway", "roll"]);
+    assert_eq!(tab.amplitudes(), (0.03, 0.01));
+    let travel = c.tank_travel(c.motion_table.as_ref());
+    assert!(
+        travel > 0.03 + 0.01 && travel < 0.03 + 0.01 * 1.2,
+        "{travel}"
+    );
+    for (csv, why) in [
+        ("t,sway\n0,0.01\n1,0\n", "at rest"),
+        ("t,yaw\n0,0\n", "degree of freedom"),
+        ("t,sway\n0,0\n0,0.1\n", "increase"),
+        ("t,sway\n", "no rows"),
+    ] {
+        std::fs::write(dir.join("m.csv"), csv).unwrap();
+        let e = load_in(&table, &[], Some(dir.clone()))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("`tank.motion.csv`") && e.contains(why),
+            "{csv}: {e}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -106,11 +106,11 @@ impl Component {
     ) -> Result<Self, ComponentError> {
         let (sim, bodies, probes) = match case.dimension {
             2 => {
-                let (i, b, p) = Inner::<2>::new(&case, base_dir.as_deref())?;
+                let (i, b, p) = Inner::<2>::new(&case)?;
                 (Sim::D2(Box::new(i)), b, p)
             }
             _ => {
-                let (i, b, p) = Inner::<3>::new(&case, base_dir.as_deref())?;
+                let (i, b, p) = Inner::<3>::new(&case)?;
                 (Sim::D3(Box::new(i)), b, p)
             }
         };

@@ -5,7 +5,6 @@
 use crate::{ComponentError, RigidMotion};
 use isph_case::{LoadedCase, Sine, TankMotion};
 use nalgebra::{UnitQuaternion, Vector3};
-use std::path::Path;
 
 /// The degrees of freedom in their order: translations along x, y, z and rotations
 /// about x, y, z of the 3D frame (REP-103: surge, sway, heave, roll, pitch, yaw).
@@ -69,69 +68,9 @@ fn envelope(t: f64, ramp: f64, stop: Option<f64>) -> (f64, f64) {
     (1.0, 0.0)
 }
 
-fn read_table(path: &Path, dim: usize) -> Result<Series, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read: {e}"))?;
-    let mut lines = text
-        .lines()
-        .filter(|l| !l.trim().is_empty() && !l.starts_with('#'));
-    let header: Vec<&str> = lines
-        .next()
-        .ok_or("it is empty")?
-        .split(',')
-        .map(str::trim)
-        .collect();
-    if header.first() != Some(&"t") || header.len() < 2 {
-        return Err("its header must be `t,` then degree-of-freedom names".into());
-    }
-    let mut slots = Vec::new();
-    for name in &header[1..] {
-        let s = slot(name, dim).ok_or_else(|| {
-            format!("column `{name}` is not a degree of freedom of a {dim}D tank")
-        })?;
-        if slots.contains(&s) {
-            return Err(format!("column `{name}` appears twice"));
-        }
-        slots.push(s);
-    }
-    let mut t = Vec::new();
-    let mut cols: [Option<Vec<f64>>; 6] = Default::default();
-    for &s in &slots {
-        cols[s] = Some(Vec::new());
-    }
-    for (row, line) in lines.enumerate() {
-        let v: Vec<f64> = line
-            .split(',')
-            .map(|x| x.trim().parse::<f64>())
-            .collect::<Result<_, _>>()
-            .map_err(|_| format!("row {} is not numbers: `{line}`", row + 2))?;
-        if v.len() != header.len() || v.iter().any(|x| !x.is_finite()) {
-            return Err(format!(
-                "row {} needs {} finite values: `{line}`",
-                row + 2,
-                header.len()
-            ));
-        }
-        if t.last().is_some_and(|&last| v[0] <= last) {
-            return Err(format!("row {}: times must increase", row + 2));
-        }
-        t.push(v[0]);
-        for (k, &s) in slots.iter().enumerate() {
-            cols[s].as_mut().expect("made above").push(v[k + 1]);
-        }
-    }
-    if t.is_empty() {
-        return Err("it has no rows".into());
-    }
-    Ok(Series::Table { t, cols })
-}
-
 impl PrescribedMotion {
-    /// The case's tank motion, if it has one; a CSV file is read relative to `base_dir`
-    /// (the case file's folder; the working directory for case text).
-    pub(crate) fn from_case(
-        case: &LoadedCase,
-        base_dir: Option<&Path>,
-    ) -> Result<Option<Self>, ComponentError> {
+    /// The case's tank motion, if it has one (its CSV table read at load).
+    pub(crate) fn from_case(case: &LoadedCase) -> Result<Option<Self>, ComponentError> {
         let c = &case.case;
         let Some(m): Option<&TankMotion> = c.tank.motion.as_ref() else {
             return Ok(None);
@@ -143,18 +82,22 @@ impl PrescribedMotion {
                 reference[k] = *v;
             }
         }
-        let series = match &m.csv {
-            Some(file) => {
-                let path = match base_dir {
-                    Some(d) => d.join(file),
-                    None => Path::new(file).to_path_buf(),
-                };
-                read_table(&path, dim).map_err(|why| {
-                    ComponentError::InvalidArgument(format!(
-                        "tank.motion.csv `{}`: {why}",
-                        path.display()
-                    ))
-                })?
+        let series = match &case.motion_table {
+            // Read and checked at load (`isph_case::MotionTable`).
+            Some(tab) => {
+                let mut cols: [Option<Vec<f64>>; 6] = Default::default();
+                for (name, v) in tab.columns.iter().zip(&tab.values) {
+                    let k = slot(name, dim).ok_or_else(|| {
+                        ComponentError::InvalidArgument(format!(
+                            "tank.motion.csv: `{name}` is not a degree of freedom of a {dim}D tank"
+                        ))
+                    })?;
+                    cols[k] = Some(v.clone());
+                }
+                Series::Table {
+                    t: tab.t.clone(),
+                    cols,
+                }
             }
             None => {
                 let mut dofs: [Option<Sine>; 6] = [None; 6];
@@ -333,6 +276,5 @@ mod tests {
         assert!((b.angular_velocity[2] - 0.1).abs() < 1e-15);
         let c = m.at(5.0);
         assert_eq!((c.position[0], c.velocity[0]), (-0.1, 0.0));
-        assert!(read_table(Path::new("/nonexistent.csv"), 2).is_err());
     }
 }

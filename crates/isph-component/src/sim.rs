@@ -65,10 +65,9 @@ pub(crate) fn advanced_pose(m: &RigidMotion, tau: f64) -> (Vector3<f64>, UnitQua
 impl<const D: usize> Inner<D> {
     pub(crate) fn new(
         case: &LoadedCase,
-        base_dir: Option<&std::path::Path>,
     ) -> Result<(Self, Vec<BodyMeta>, Vec<ProbeMeta>), ComponentError> {
         let setup = case.build::<D>()?;
-        let prescribed = motion::PrescribedMotion::from_case(case, base_dir)?;
+        let prescribed = motion::PrescribedMotion::from_case(case)?;
         let bodies: Vec<BodyMeta> = setup
             .bodies
             .iter()

@@ -197,10 +197,9 @@ const SPRAY_DENSITY: f64 = 0.4;
 /// ω = 1's (docs/research/2026-12-22-volume-and-increment.md).
 const INCREMENT_RELAXATION: f64 = 0.5;
 
-/// A dummy with a fluid particle below it within this distance of its vertical (in
-/// spacings d0) is wetted from below, whatever the level of the water beside it: the
-/// underside of a floating body, or a lid. The fluid beside a side wall is at least
-/// 0.75 d0 from its inner dummy column (the wall guard's quarter spacing), and on the
+/// A dummy on a downward-facing surface of its body (the underside of a floating body,
+/// a lid) with a fluid particle below it within this distance of its vertical (in
+/// spacings d0) is wetted from below, whatever the level of the water beside it. On the
 /// lattice a 3D dummy's nearest fluid column is within √2/2 d0.
 pub(crate) const UNDER_DUMMY: f64 = 0.72;
 

@@ -151,6 +151,16 @@ pub fn write_vtp<const D: usize>(
     encoding: VtpEncoding,
 ) -> Result<(), IoError> {
     match encoding {
+        VtpEncoding::Binary if p.len() > i32::MAX as usize => Err(IoError {
+            path: path.to_path_buf(),
+            source: std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                format!(
+                    "{} particles exceed a binary frame's Int32 indices",
+                    p.len()
+                ),
+            ),
+        }),
         VtpEncoding::Binary => std::fs::write(path, vtp_binary(p)).map_err(io_err(path)),
         VtpEncoding::Ascii => write_vtp_ascii(path, p),
     }
