@@ -197,10 +197,12 @@ const SPRAY_DENSITY: f64 = 0.4;
 /// ω = 1's (docs/research/2026-12-22-volume-and-increment.md).
 const INCREMENT_RELAXATION: f64 = 0.5;
 
-/// A dummy on a downward-facing surface of its body (the underside of a floating body,
-/// a lid) with a fluid particle below it within this distance of its vertical (in
-/// spacings d0) is wetted from below, whatever the level of the water beside it. On the
-/// lattice a 3D dummy's nearest fluid column is within √2/2 d0.
+/// A dummy with a fluid particle below it within this distance of its vertical (in
+/// spacings d0) is wetted from below, whatever the level of the water beside it: the
+/// underside of a floating body, or a lid. On the lattice a 3D dummy's nearest fluid
+/// column is within √2/2 d0. (Fluid the wall guard lets within 0.56 d0 of a side wall's
+/// dummy column, between two of its dummies, would wet the column's dummies above it:
+/// not seen in the shipped cases, whose probes this rule left bit-identical.)
 pub(crate) const UNDER_DUMMY: f64 = 0.72;
 
 /// With the Neumann wall rows, a dummy whose support holds less fluid than this,

@@ -42,7 +42,6 @@ impl<const D: usize> Solver<D> {
         // Dummies with no fluid within 3h ("dry") are excluded from the PPE (spec §5.2 (b)).
         let criterion = self.params.surface_criterion;
         let under2 = (UNDER_DUMMY * self.params.d0).powi(2);
-        let body = &p.body;
         let ghosts = self.params.scheme.air_ghosts();
         let rho = &p.rho;
         let rref = self.rho_ref;
@@ -96,32 +95,15 @@ impl<const D: usize> Solver<D> {
                         // `UNDER_DUMMY` of its vertical), the underside of a floating
                         // body or a lid the water touches. Elsewhere it is a PPE unknown,
                         // as the fluid next to it (ARCHITECTURE.md, "Air ghosts").
-                        let wet_from_below = || {
-                            // The dummy's outward direction, away from its own body's
-                            // dummies: down on the underside of a body or a lid, level
-                            // on a side wall, where fluid creeping up the wall must not
-                            // wet the dummies above the waterline.
-                            let mut n = SVector::<f64, D>::zeros();
-                            for k in nl.start[i]..nl.start[i + 1] {
-                                let j = nl.j[k] as usize;
-                                if kind[j] == Kind::Wall && body[j] == body[i] {
-                                    n += (pos[i] - pos[j]) * nl.w[k];
-                                }
-                            }
-                            n.dot(&up) < -0.5 * n.norm()
-                        };
-                        let mut below = false;
-                        let at_level = row.iter().any(|&j| {
+                        !row.iter().any(|&j| {
                             let j = j as usize;
                             if kind[j] != Kind::Fluid {
                                 return false;
                             }
                             let d = pos[j] - pos[i];
                             let v = d.dot(&up);
-                            below |= v < 0.0 && (d - up * v).norm_squared() < under2;
-                            v > -half_d0
-                        });
-                        !(at_level || (below && wet_from_below()))
+                            v > -half_d0 || (v < 0.0 && (d - up * v).norm_squared() < under2)
+                        })
                     } else {
                         match criterion {
                             SurfaceCriterion::NeighbourCount { threshold } => count() < threshold,
