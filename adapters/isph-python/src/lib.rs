@@ -44,54 +44,29 @@ fn py_err(e: ComponentError) -> PyErr {
     }
 }
 
-/// A Python value as the TOML text of an override (`KEY=VALUE`): bool, int, float,
-/// str, or a list/tuple of those.
-fn toml_value(v: &Bound<'_, PyAny>) -> PyResult<String> {
+/// A Python value as the TOML value of an override (`KEY=VALUE`): bool, int, float,
+/// str, or a list/tuple of those; toml_edit writes it (quoting and escaping strings,
+/// floats with their shortest round-trip text, `nan` and `inf`), as `apply_overrides`
+/// reads it.
+fn toml_value(v: &Bound<'_, PyAny>) -> PyResult<toml_edit::Value> {
     if v.is_instance_of::<PyBool>() {
-        return Ok(if v.extract::<bool>()? {
-            "true"
-        } else {
-            "false"
-        }
-        .into());
+        return Ok(v.extract::<bool>()?.into());
     }
     if v.is_instance_of::<PyInt>() {
-        return Ok(v.extract::<i64>()?.to_string());
+        return Ok(v.extract::<i64>()?.into());
     }
     if v.is_instance_of::<PyFloat>() {
-        let x: f64 = v.extract()?;
-        return Ok(if x.is_nan() {
-            "nan".into()
-        } else if x.is_infinite() {
-            if x > 0.0 { "inf" } else { "-inf" }.into()
-        } else {
-            // Debug prints the shortest text that reads back to the same f64, with a
-            // decimal point or exponent, which TOML then parses as a float.
-            format!("{x:?}")
-        });
+        return Ok(v.extract::<f64>()?.into());
     }
     if v.is_instance_of::<PyString>() {
-        let s: String = v.extract()?;
-        let mut out = String::from("\"");
-        for c in s.chars() {
-            match c {
-                '"' => out.push_str("\\\""),
-                '\\' => out.push_str("\\\\"),
-                c if (c as u32) < 0x20 || c == '\u{7f}' => {
-                    out.push_str(&format!("\\u{:04X}", c as u32))
-                }
-                c => out.push(c),
-            }
-        }
-        out.push('"');
-        return Ok(out);
+        return Ok(v.extract::<String>()?.into());
     }
     if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
-        let items: Vec<String> = v
+        let items = v
             .try_iter()?
             .map(|x| toml_value(&x?))
-            .collect::<PyResult<_>>()?;
-        return Ok(format!("[{}]", items.join(", ")));
+            .collect::<PyResult<toml_edit::Array>>()?;
+        return Ok(items.into());
     }
     Err(PyValueError::new_err(format!(
         "an override value must be a bool, int, float, str or a list of those, got {}",

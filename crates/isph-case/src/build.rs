@@ -333,34 +333,24 @@ impl LoadedCase {
                         particles.push(x, Kind::Wall, (n_tank + b) as u16);
                     }
                 });
-                let centre: Vec<f64> = (0..D).map(|k| 0.5 * (o.min[k] + o.max[k])).collect();
-                bodies.push(BodyInfo {
-                    name: spec.name.clone(),
-                    index: (n_tank + b) as u16,
-                    n_particles: particles.len() - before,
-                    movable: spec.movable,
-                    moving: spec.movable,
-                    group: (n_tank + b) as u16,
-                    reference: pad(spec.reference.as_deref().unwrap_or(&centre)),
-                });
-                continue;
-            }
-            let mut n_o = [0i64; D];
-            for k in 0..D {
-                n_o[k] = ((o.max[k] - o.min[k]) / d0).round().max(1.0) as i64;
-            }
-            let step = SVector::<f64, D>::from_fn(|k, _| (o.max[k] - o.min[k]) / n_o[k] as f64);
-            for_each_index::<D>(&[0; D], &n_o, |idx| {
-                let shell = (0..D).any(|k| idx[k] < nl || idx[k] >= n_o[k] - nl);
-                // Faces that rest on the tank floor or a tank wall need no layers there,
-                // but keeping them is harmless (they are dry and excluded from the PPE).
-                if shell {
-                    let x = SVector::<f64, D>::from_fn(|k, _| {
-                        o.min[k] + (idx[k] as f64 + 0.5) * step[k]
-                    });
-                    particles.push(x, Kind::Wall, (n_tank + b) as u16);
+            } else {
+                let mut n_o = [0i64; D];
+                for k in 0..D {
+                    n_o[k] = ((o.max[k] - o.min[k]) / d0).round().max(1.0) as i64;
                 }
-            });
+                let step = SVector::<f64, D>::from_fn(|k, _| (o.max[k] - o.min[k]) / n_o[k] as f64);
+                for_each_index::<D>(&[0; D], &n_o, |idx| {
+                    let shell = (0..D).any(|k| idx[k] < nl || idx[k] >= n_o[k] - nl);
+                    // Faces that rest on the tank floor or a tank wall need no layers there,
+                    // but keeping them is harmless (they are dry and excluded from the PPE).
+                    if shell {
+                        let x = SVector::<f64, D>::from_fn(|k, _| {
+                            o.min[k] + (idx[k] as f64 + 0.5) * step[k]
+                        });
+                        particles.push(x, Kind::Wall, (n_tank + b) as u16);
+                    }
+                });
+            }
             let centre: Vec<f64> = (0..D).map(|k| 0.5 * (o.min[k] + o.max[k])).collect();
             bodies.push(BodyInfo {
                 name: spec.name.clone(),
@@ -395,15 +385,20 @@ impl LoadedCase {
         let probe_bodies = c
             .probes
             .iter()
-            .map(|p| {
-                p.moves_with().map(|name| {
-                    bodies
-                        .iter()
-                        .position(|b| b.name == name)
-                        .expect("validated")
-                })
+            .enumerate()
+            .map(|(i, p)| match p.moves_with() {
+                None => Ok(None),
+                Some(name) => bodies
+                    .iter()
+                    .position(|b| b.name == name)
+                    .map(Some)
+                    .ok_or_else(|| CaseError::Invalid {
+                        key: format!("probes.{i}.moves_with"),
+                        line: crate::line_of(&self.source, "moves_with"),
+                        message: format!("no body is named `{name}`"),
+                    }),
             })
-            .collect();
+            .collect::<Result<_, _>>()?;
         Ok(Setup {
             params,
             particles,

@@ -388,14 +388,9 @@ impl Component {
         let rep = with_sim_mut!(self, s => s.advance(&poses, t, h))?;
         // Advance the commanded poses to t + h; the prescribed ones are the motion's
         // at t + h.
-        let leaders: Vec<bool> = self
-            .meta
-            .bodies
-            .iter()
-            .map(|b| self.meta.bodies[b.group].movable)
-            .collect();
-        for (m, follows_input) in self.poses.iter_mut().zip(leaders) {
-            if !follows_input {
+        let bodies = &self.meta.bodies;
+        for (m, b) in self.poses.iter_mut().zip(bodies) {
+            if !bodies[b.group].movable {
                 continue;
             }
             let (c, q) = advanced_pose(m, h);

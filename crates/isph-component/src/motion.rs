@@ -6,12 +6,9 @@ use crate::{ComponentError, RigidMotion};
 use isph_case::{LoadedCase, Sine, TankMotion};
 use nalgebra::{UnitQuaternion, Vector3};
 
-/// The degrees of freedom in their order: translations along x, y, z and rotations
-/// about x, y, z of the 3D frame (REP-103: surge, sway, heave, roll, pitch, yaw).
-const DOFS_3D: [&str; 6] = ["surge", "sway", "heave", "roll", "pitch", "yaw"];
-
 /// Where each named degree of freedom acts in a case of dimension `dim`: index 0–2 a
-/// translation along that axis, 3–5 a rotation about axis (index − 3). In 2D (x
+/// translation along that axis, 3–5 a rotation about axis (index − 3), in the order of
+/// [`isph_case::motion_dofs`] for 3D (REP-103: surge, sway, heave, roll, pitch, yaw). In 2D (x
 /// horizontal, y up) sway is x, heave y and roll a rotation about z.
 fn slot(name: &str, dim: usize) -> Option<usize> {
     match (dim, name) {
@@ -19,7 +16,7 @@ fn slot(name: &str, dim: usize) -> Option<usize> {
         (2, "heave") => Some(1),
         (2, "roll") => Some(5),
         (2, _) => None,
-        (_, n) => DOFS_3D.iter().position(|d| *d == n),
+        (_, n) => isph_case::motion_dofs(3).iter().position(|d| *d == n),
     }
 }
 
